@@ -1,0 +1,7 @@
+"""dream-bt: a behavior-tree task executive for open-vocabulary mobile manipulation.
+
+The package loads BehaviorTree.CPP v4 trees (XML or YAML) into py_trees, validates them against the node
+registry, ticks them with a runner that halts cleanly, and shows them as text or graphviz drawings.
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,1 @@
+"""Driver interfaces, the robot model, the built-in simulator and the hardware backends."""
