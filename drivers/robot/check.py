@@ -85,6 +85,59 @@ def limits_agree(robot: RobotModel, reference: ReferenceArm) -> bool:
     )
 
 
+COVERED_LINKS: dict[str, str] = {
+    "link_base": "xarm_description/meshes/xarm6/visual/base.stl",
+    **{f"link{i}": f"xarm_description/meshes/xarm6/visual/link{i}.stl" for i in range(1, 7)},
+    "gripper_base": "xarm_gripper/meshes/base_link.STL",
+}
+"""Our link (frame) -> the manufacturer's visual mesh of the same body, for :func:`shape_coverage`."""
+
+
+def shape_coverage(
+    robot: RobotModel, folder: Path, tolerance_m: float = 0.005, samples: int = 3000, seed: int = 0
+) -> dict[str, tuple[float, float]]:
+    """How well our primitive collision shapes enclose the manufacturer's meshes, link by link.
+
+    Points are sampled uniformly over each visual mesh's surface (in its link frame) and their distance to the
+    nearest of our shapes on that link is measured.
+
+    Returns:
+        link -> (fraction of points inside a shape or within ``tolerance_m`` of one, largest distance outside (m)).
+    """
+    import coal
+    import open3d as o3d
+
+    model, geom = robot._model, robot._geom  # the check is part of this package
+    probe = coal.Sphere(1e-6)
+    rng = np.random.default_rng(seed)
+    out: dict[str, tuple[float, float]] = {}
+    for link, rel in COVERED_LINKS.items():
+        mesh = o3d.io.read_triangle_mesh(folder / rel)
+        v, t = np.asarray(mesh.vertices), np.asarray(mesh.triangles)
+        a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+        area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+        k = rng.choice(len(t), samples, p=area / area.sum())
+        uv = rng.random((samples, 2))
+        flip = uv.sum(axis=1) > 1
+        uv[flip] = 1 - uv[flip]
+        points = a[k] + uv[:, :1] * (b[k] - a[k]) + uv[:, 1:] * (c[k] - a[k])
+        frame = model.frames[model.getFrameId(link)]
+        shapes = [
+            (g.geometry, coal.Transform3s(g.placement.rotation, g.placement.translation))
+            for g in geom.geometryObjects
+            if g.parentFrame == model.getFrameId(link)
+        ]
+        dists = np.empty(samples)
+        for n, x in enumerate(points):
+            at = coal.Transform3s(np.eye(3), frame.placement.act(x))
+            dists[n] = min(
+                coal.distance(shape, tf, probe, at, coal.DistanceRequest(), coal.DistanceResult())
+                for shape, tf in shapes
+            )
+        out[link] = (float(np.mean(dists <= tolerance_m)), float(max(dists.max(), 0.0)))
+    return out
+
+
 def _time_us(fn: Callable[[], object], reps: int) -> float:
     t0 = time.perf_counter()
     for _ in range(reps):
@@ -98,6 +151,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--reference", type=Path, default=default_reference(), help="UFACTORY's xArm6 folder")
     parser.add_argument("-n", type=int, default=10000, help="random configurations (default 10000)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--coverage", action="store_true", help="also measure how well the collision shapes enclose UFACTORY's meshes"
+    )
     args = parser.parse_args(argv)
     try:
         reference = load_reference_arm(args.reference)
@@ -129,6 +185,10 @@ def main(argv: list[str] | None = None) -> int:
         f"self-collision {_time_us(lambda: robot.self_collision(q), 500):.1f} us, "
         f"one-box collision {_time_us(lambda: robot.collides_with_boxes(q, box), 500):.1f} us"
     )
+    if args.coverage:
+        print("collision shapes vs UFACTORY's visual meshes (3000 surface points per link, 5 mm tolerance):")
+        for link, (covered, worst) in shape_coverage(robot, args.reference).items():
+            print(f"  {link:13s} {covered * 100:6.2f} % covered, farthest point {worst * 1e3:5.1f} mm outside")
     return 0 if fk.ok and limits else 1
 
 

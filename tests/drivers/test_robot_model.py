@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from drivers.robot import RobotModel, RobotModelError
-from drivers.robot.check import compare_flange, limits_agree, main, rotation_angle_deg
+from drivers.robot.check import compare_flange, limits_agree, main, rotation_angle_deg, shape_coverage
 from drivers.robot.reference import ReferenceArm, ReferenceModelError, load_reference_arm
 
 
@@ -244,3 +244,11 @@ def test_box_yaw_is_about_the_vertical(robot: RobotModel) -> None:
 def test_load_reports_a_missing_description(tmp_path: Path) -> None:
     with pytest.raises(RobotModelError, match="no such robot description"):
         RobotModel.load(tmp_path / "none.urdf")
+
+
+def test_collision_shapes_enclose_the_manufacturers_meshes(robot: RobotModel, reference_dir: Path) -> None:
+    coverage = shape_coverage(robot, reference_dir, tolerance_m=0.005, samples=400)
+    assert set(coverage) >= {"link_base", "link1", "link2", "link3", "link4", "link5", "link6", "gripper_base"}
+    for link, (covered, worst) in coverage.items():
+        assert covered >= 0.98, link
+        assert worst < 0.015, link
