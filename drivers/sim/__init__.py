@@ -1,0 +1,17 @@
+"""The built-in simulator: ray-cast RGB-D, a D435i depth model, a SLAM model, a human, and simple physics.
+
+The main entry point is `Simulator` (see `drivers.sim.simulator`); scenes are YAML files (`drivers.sim.scene`,
+format in docs/simulator.md). Import is light: Open3D and the robot model load when a `Simulator` is built.
+"""
+
+from drivers.sim.scene import Scene, SceneError, list_scenes, load_scene
+
+__all__ = ["GroundTruth", "Scene", "SceneError", "SimConfig", "Simulator", "list_scenes", "load_scene", "make_sim"]
+
+
+def __getattr__(name: str) -> object:
+    if name in ("Simulator", "SimConfig", "GroundTruth", "make_sim"):
+        from drivers.sim import simulator
+
+        return getattr(simulator, name)
+    raise AttributeError(name)

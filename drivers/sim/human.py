@@ -1,0 +1,137 @@
+"""The human who relocates the target object while the robot works (the paper's dynamic scenes)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from drivers.sim.geometry import pose_xyz_yaw
+from drivers.sim.scene import HumanSpec
+from drivers.sim.world import World
+
+SEEN_RANGE_M = 3.5
+SURFACE_MARGIN_M = 0.08
+CLEARANCE_M = 0.03
+GRID_STEP_M = 0.05
+
+
+@dataclass(frozen=True)
+class Relocation:
+    """One move by the human: when, what, from where to where (true world positions)."""
+
+    time: float
+    name: str
+    from_support: str
+    to_support: str
+    from_xyz: tuple[float, float, float]
+    to_xyz: tuple[float, float, float]
+
+
+@dataclass
+class Human:
+    """Relocates `spec.target` according to `spec.mode`, always out of the robot's view.
+
+    Args:
+        spec: when and what (from the scene, possibly overridden by `SimConfig.human`).
+        world: the world it changes.
+        rng: its own generator (seeded from the scene and the run's seed).
+    """
+
+    spec: HumanSpec
+    world: World
+    rng: np.random.Generator
+    relocations: list[Relocation] = field(default_factory=list)
+    first_seen: float | None = None
+    _seen_since_move: bool = False
+    _trigger: float | None = None
+    _times_left: list[float] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self._times_left = sorted(self.spec.times) if self.spec.mode == "at_times" else []
+
+    @property
+    def done(self) -> bool:
+        """Whether the human will move nothing more."""
+        if self.spec.mode == "never" or self.spec.target not in self.world.objects:
+            return True
+        if self.spec.mode == "at_times":
+            return not self._times_left
+        return len(self.relocations) >= self.spec.count
+
+    def update(self, now: float, visible: Callable[[NDArray[np.float64], int], bool]) -> Relocation | None:
+        """Called at every camera frame with a test of whether a world point (of an instance) is in view.
+
+        Returns the relocation made at this call, if any.
+        """
+        if self.done:
+            return None
+        st = self.world.objects[self.spec.target]
+        in_view = (not st.held) and visible(st.position, st.instance_id)
+        if self.spec.mode == "after_seen":
+            if in_view and not self._seen_since_move:
+                self._seen_since_move = True
+                if self.first_seen is None:
+                    self.first_seen = now
+                self._trigger = now + self.spec.delay_s
+            if self._trigger is None or now < self._trigger:
+                return None
+        elif now < self._times_left[0]:
+            return None
+        if st.held or in_view:
+            return None  # the human waits until the robot looks away (and never takes it out of the gripper)
+        move = self._relocate(now, visible)
+        if move is not None:
+            self._seen_since_move = False
+            self._trigger = None
+            if self._times_left:
+                self._times_left.pop(0)
+        return move
+
+    def _relocate(self, now: float, visible: Callable[[NDArray[np.float64], int], bool]) -> Relocation | None:
+        w = self.world
+        st = w.objects[self.spec.target]
+        names = self.spec.surfaces or tuple(f.name for f in w.scene.furniture if f.type in ("table", "counter"))
+        surfaces = [w.scene.furniture_by_name[n] for n in names]
+        others = [o for o in w.objects.values() if o.name != st.name and not o.held]
+        r_self = max(st.spec.extents[0], st.spec.extents[1]) / 2
+        candidates: list[tuple[float, float, float, str]] = []
+        for f in surfaces:
+            if f.name == st.support and len(surfaces) > 1:
+                continue
+            top = f.levels[-1]
+            hx, hy = f.size[0] / 2 - SURFACE_MARGIN_M, f.size[1] / 2 - SURFACE_MARGIN_M
+            if hx <= 0 or hy <= 0:
+                continue
+            c, s = math.cos(f.pose.theta), math.sin(f.pose.theta)
+            for lx in np.arange(-hx, hx + 1e-9, GRID_STEP_M):
+                for ly in np.arange(-hy, hy + 1e-9, GRID_STEP_M):
+                    x = f.pose.x + c * lx - s * ly
+                    y = f.pose.y + s * lx + c * ly
+                    ok = True
+                    for o in others:
+                        r_o = max(o.spec.extents[0], o.spec.extents[1]) / 2
+                        if math.hypot(o.pose[0, 3] - x, o.pose[1, 3] - y) < r_self + r_o + CLEARANCE_M:
+                            ok = False
+                            break
+                    if ok:
+                        candidates.append((x, y, top, f.name))
+        if not candidates:
+            return None
+        order = self.rng.permutation(len(candidates))
+        for k in order[:200]:
+            x, y, top, fname = candidates[int(k)]
+            z = top + st.spec.extents[2] / 2
+            if visible(np.array([x, y, z]), -1):
+                continue
+            yaw = float(self.rng.uniform(-math.pi, math.pi))
+            before = tuple(float(v) for v in st.position)
+            support = st.support
+            w.move_object(st.name, pose_xyz_yaw(x, y, z, yaw), fname)
+            move = Relocation(now, st.name, support, fname, (before[0], before[1], before[2]), (x, y, z))
+            self.relocations.append(move)
+            return move
+        return None

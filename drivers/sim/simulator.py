@@ -1,0 +1,774 @@
+# ruff: noqa: N802, N803, N806 - math names (T_world_camera, R, K) follow the robotics convention
+"""The built-in simulator: a stepped world with a base, an arm, a gripper, a wrist RGB-D camera and SLAM.
+
+Usage::
+
+    sim = Simulator("S3", seed=0)
+    robot = sim.robot            # a drivers.interfaces.Robot: what the skills get
+    robot.base.set_velocity(0.3, 0.0, 0.0)
+    sim.step(0.1)                # advance robot time; commands return at once, state advances here
+    frame = robot.camera.latest_frame()
+    est = robot.slam.estimate(frame.frame_id)
+    truth = sim.ground_truth     # for the simulated perception models and scoring only
+
+Time advances in control ticks of 1/20 s; the camera captures at 15 Hz and SLAM processes every third frame
+(5 Hz). Images are rendered lazily, when a frame is asked for, from a snapshot taken at capture, with noise seeded
+by the frame id, so that the output does not depend on when or whether frames are read.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from collections import OrderedDict
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from drivers.interfaces import (
+    D435I_640X480,
+    BaseLimits,
+    CameraIntrinsics,
+    CollisionStop,
+    JointState,
+    JointTrajectory,
+    MotionState,
+    MotionStatus,
+    Pose2D,
+    PoseGraphUpdate,
+    RGBDFrame,
+    Robot,
+    SensorDropout,
+    SlamEstimate,
+    Twist2D,
+    Unreachable,
+)
+from drivers.sim.depth_noise import DepthNoiseConfig, apply_depth_noise
+from drivers.sim.geometry import Rect, rects_overlap
+from drivers.sim.human import Human, Relocation
+from drivers.sim.render import Layout, Renderer, RenderResult
+from drivers.sim.scene import HumanSpec, Scene, load_scene
+from drivers.sim.slam import SlamConfig, SlamModel
+from drivers.sim.world import World
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class GraspConfig:
+    """When a closing gripper holds an object (all in the TCP frame: z approach, y closing, x along the pads).
+
+    Attributes:
+        center_tol_x_m: the object's centre may lie this far from the TCP along the pads' width.
+        reach_window_m: (lo, hi) allowed offset of the object's centre along the approach axis: above `hi` only the
+            fingertips touch its top and it slips; below `lo` the pads close above its middle.
+        squeeze_m: how far the fingers close past the object's width when they stall on it.
+        capture_radius_m: objects whose centre is farther from the TCP are not considered.
+    """
+
+    center_tol_x_m: float = 0.02
+    reach_window_m: tuple[float, float] = (-0.03, 0.015)
+    squeeze_m: float = 0.001
+    capture_radius_m: float = 0.15
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """The simulator's parameters (rates and devices follow the paper's robot).
+
+    Attributes:
+        width, height: camera resolution; the intrinsics are the D435i's scaled to it.
+        arm_start: named configuration of the arm at start ("look_ahead" or "home").
+        human: replaces the scene's human block when given (e.g. ``HumanSpec(mode="never")``).
+        camera_dropout_prob: probability that a camera frame is dropped.
+        stream_timeout_s: `latest_frame` raises `SensorDropout` when the newest frame is older than this.
+    """
+
+    control_hz: float = 20.0
+    camera_hz: float = 15.0
+    slam_every_n_frames: int = 3
+    width: int = 640
+    height: int = 480
+    base_limits: BaseLimits = field(default_factory=BaseLimits)
+    base_accel: tuple[float, float] = (1.0, 2.0)  # m/s², rad/s²
+    command_timeout_s: float = 0.5
+    gripper_speed_mps: float = 0.1
+    trajectory_start_tol_rad: float = 0.05
+    arm_start: str = "look_ahead"
+    arm_box_radius_m: float = 2.0
+    depth: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
+    slam: SlamConfig = field(default_factory=SlamConfig)
+    grasp: GraspConfig = field(default_factory=GraspConfig)
+    human: HumanSpec | None = None
+    camera_dropout_prob: float = 0.0
+    stream_timeout_s: float = 0.5
+    frames_kept: int = 8
+
+
+@dataclass(frozen=True)
+class SimEvent:
+    """Something the simulator did that a test or a score may want to know (ground truth)."""
+
+    time: float
+    kind: str  # "base_collision", "arm_collision", "grasp", "grasp_failed", "release", "relocation"
+    detail: str
+
+
+@dataclass
+class _Capture:
+    frame_id: int
+    stamp: float
+    T_world_base: FloatArray
+    T_base_camera: FloatArray
+    layout: Layout
+    dropped: bool
+
+
+def _seed(*parts: object) -> int:
+    return zlib.crc32("|".join(str(p) for p in parts).encode())
+
+
+def _extent_along(shape: str, ext: tuple[float, float, float], R: FloatArray, axis: FloatArray) -> float:
+    """The full width of an object along a world axis (its support function, both sides)."""
+    a = R.T @ axis  # the axis in the object's frame
+    h = np.array(ext) / 2
+    if shape == "box":
+        return float(2 * np.sum(np.abs(a) * h))
+    if shape == "cylinder":
+        return float(2 * (math.hypot(a[0] * h[0], a[1] * h[1]) + abs(a[2]) * h[2]))
+    return float(2 * math.sqrt(float(np.sum((a * h) ** 2))))
+
+
+class Simulator:
+    """A simulated mobile manipulator in a scene. Deterministic for a given scene, seed and command sequence.
+
+    Args:
+        scene: a built-in scene name ("S1".."S4"), a path, or a loaded `Scene`.
+        seed: the run's seed; every random choice comes from generators seeded by (scene, seed).
+        config: parameters; defaults follow the paper's robot.
+        robot_model: a `drivers.robot.RobotModel` (loaded when None).
+
+    Raises:
+        SceneError: the scene file is malformed.
+        ValueError: the start pose collides with an obstacle.
+    """
+
+    def __init__(
+        self,
+        scene: str | Path | Scene,
+        seed: int = 0,
+        config: SimConfig | None = None,
+        robot_model: Any | None = None,
+    ) -> None:
+        from drivers.robot import RobotModel
+
+        self.scene = scene if isinstance(scene, Scene) else load_scene(scene)
+        self.seed = seed
+        self.cfg = config or SimConfig()
+        self.model = robot_model if robot_model is not None else RobotModel.load()
+        self.world = World.from_scene(self.scene)
+        self.renderer = Renderer(self.world, texture_seed=_seed(self.scene.name, "texture"))
+        self.intrinsics = D435I_640X480.scaled(self.cfg.width, self.cfg.height)
+        self.events: list[SimEvent] = []
+        self._tick_dt = 1.0 / self.cfg.control_hz
+        self._tick = 0
+        self._next_frame = 0
+        self._frame_id = 0
+        # Base
+        self._base_pose = self.scene.start
+        if self._footprint_collides(self._base_pose):
+            raise ValueError(f"{self.scene.path}: the start pose {self.scene.start} collides with an obstacle")
+        self._base_vel = np.zeros(3)
+        self._base_cmd = np.zeros(3)
+        self._base_cmd_time = -1e9
+        self._base_status = MotionStatus(MotionState.IDLE)
+        self._base_fault: CollisionStop | None = None
+        # Arm
+        named = getattr(self.model, "named_configurations", {}) or {}
+        q0 = named.get(self.cfg.arm_start, self.model.home)
+        self._q = np.array(q0, dtype=float)
+        self._qd = np.zeros_like(self._q)
+        self._traj: JointTrajectory | None = None
+        self._traj_t = 0.0
+        self._arm_status = MotionStatus(MotionState.IDLE)
+        # Gripper
+        self._grip_range = tuple(float(v) for v in self.model.gripper_range_m)
+        self._grip_w = self._grip_range[1]
+        self._grip_target = self._grip_w
+        self._grip_status = MotionStatus(MotionState.IDLE)
+        self._grip_close_start_w = self._grip_w
+        self._held: str | None = None
+        self._T_tcp_obj: FloatArray | None = None
+        # Sensors
+        self.slam = SlamModel(
+            self.cfg.slam, np.random.default_rng(_seed(self.scene.name, seed, "slam")), self._base_pose
+        )
+        self._cam_rng = np.random.default_rng(_seed(self.scene.name, seed, "camera-dropout"))
+        self._captures: OrderedDict[int, _Capture] = OrderedDict()
+        self._rendered: OrderedDict[int, tuple[RenderResult, NDArray[np.float32]]] = OrderedDict()
+        self._layout_cache: Layout | None = None
+        human = self.cfg.human or self.scene.human
+        self.human = Human(human, self.world, np.random.default_rng(_seed(self.scene.name, seed, "human")))
+        self._specular_ids = np.array([i.id for i in self.world.instances.values() if i.specular], dtype=np.int32)
+        self.robot = Robot(
+            base=SimBase(self),
+            arm=SimArm(self),
+            gripper=SimGripper(self),
+            camera=SimCamera(self),
+            slam=SimSlam(self),
+            clock=SimClock(self),
+        )
+        self.ground_truth = GroundTruth(self)
+        self._capture()
+
+    # ------------------------------------------------------------------ time
+    @property
+    def time(self) -> float:
+        """Robot time in seconds."""
+        return self._tick * self._tick_dt
+
+    def step(self, dt: float) -> None:
+        """Advance robot time by `dt` seconds (rounded to whole control ticks of 1/20 s)."""
+        n = max(0, round(dt / self._tick_dt))
+        for _ in range(n):
+            self._step_tick()
+
+    def run_until(self, t: float) -> None:
+        """Advance robot time to `t`."""
+        while self.time + 1e-9 < t:
+            self._step_tick()
+
+    def _step_tick(self) -> None:
+        dt = self._tick_dt
+        self._tick += 1
+        self._step_base(dt)
+        self._step_arm(dt)
+        self._step_gripper(dt)
+        self._follow_held()
+        while self._next_frame / self.cfg.camera_hz <= self.time + 1e-9:
+            self._capture()
+
+    # ------------------------------------------------------------------ base
+    def _footprint_collides(self, pose: Pose2D) -> str | None:
+        fx, fy = self.model.footprint
+        me = Rect(pose.x, pose.y, fx / 2, fy / 2, pose.theta)
+        reach = math.hypot(fx, fy) / 2
+        for r in self.world.obstacle_rects:
+            if math.hypot(r.cx - pose.x, r.cy - pose.y) > reach + math.hypot(r.hx, r.hy):
+                continue
+            if rects_overlap(me, r):
+                return r.owner or "an obstacle"
+        return None
+
+    def _step_base(self, dt: float) -> None:
+        lim = self.cfg.base_limits
+        cmd = self._base_cmd if self.time - self._base_cmd_time <= self.cfg.command_timeout_s else np.zeros(3)
+        a_lin, a_ang = self.cfg.base_accel
+        max_dv = np.array([a_lin * dt, a_lin * dt, a_ang * dt])
+        self._base_vel = self._base_vel + np.clip(cmd - self._base_vel, -max_dv, max_dv)
+        self._base_vel = np.clip(
+            self._base_vel, [-lim.max_vx, -lim.max_vy, -lim.max_wz], [lim.max_vx, lim.max_vy, lim.max_wz]
+        )
+        v = self._base_vel
+        if not np.any(v):
+            if self._base_status.state is MotionState.RUNNING:
+                self._base_status = MotionStatus(MotionState.SUCCEEDED)
+            self.slam.move(self._base_pose)
+            return
+        from drivers.sim.slam import se2_exp
+
+        new = self._base_pose.compose(se2_exp(v * dt))
+        hit = self._footprint_collides(new)
+        if hit is not None:
+            self._base_vel = np.zeros(3)
+            self._base_cmd = np.zeros(3)
+            err = CollisionStop("base", f"the base touched {hit} and stopped")
+            self._base_fault = err
+            self._base_status = MotionStatus(MotionState.FAILED, err)
+            self.events.append(SimEvent(self.time, "base_collision", hit))
+            self.slam.move(self._base_pose)
+            return
+        self._base_pose = new
+        self._base_status = MotionStatus(MotionState.RUNNING)
+        self.slam.move(new)
+
+    # ------------------------------------------------------------------ arm
+    def arm_obstacle_boxes(self) -> list[tuple[FloatArray, FloatArray, float]]:
+        """Furniture, walls and the floor near the base, as robot-model boxes in the base frame."""
+        p = self._base_pose
+        c, s = math.cos(p.theta), math.sin(p.theta)
+        out: list[tuple[FloatArray, FloatArray, float]] = [
+            (np.array([0.0, 0.0, -0.05]), np.array([3.0, 3.0, 0.05]), 0.0)
+        ]
+        for b in self.world.static_boxes:
+            dx, dy = b.pose[0, 3] - p.x, b.pose[1, 3] - p.y
+            if math.hypot(dx, dy) > self.cfg.arm_box_radius_m + math.hypot(b.half[0], b.half[1]):
+                continue
+            centre = np.array([c * dx + s * dy, -s * dx + c * dy, b.pose[2, 3]])
+            yaw = math.atan2(b.pose[1, 0], b.pose[0, 0]) - p.theta
+            out.append((centre, np.array(b.half), yaw))
+        return out
+
+    def _step_arm(self, dt: float) -> None:
+        if self._traj is None:
+            self._qd = np.zeros_like(self._q)
+            return
+        self._traj_t += dt
+        q_new = self._traj.sample(self._traj_t)
+        if self.model.collides_with_boxes(q_new, self.arm_obstacle_boxes()):
+            err = CollisionStop("arm", "the arm would hit furniture and stopped")
+            self._arm_status = MotionStatus(MotionState.FAILED, err)
+            self._traj = None
+            self._qd = np.zeros_like(self._q)
+            self.events.append(SimEvent(self.time, "arm_collision", f"t={self._traj_t:.2f}s"))
+            return
+        self._qd = (q_new - self._q) / dt
+        self._q = q_new
+        if self._traj_t >= self._traj.duration:
+            self._traj = None
+            self._qd = np.zeros_like(self._q)
+            self._arm_status = MotionStatus(MotionState.SUCCEEDED)
+
+    def _arm_execute(self, traj: JointTrajectory) -> None:
+        n = len(self.model.joint_names)
+        if traj.positions.shape[1] != n:
+            raise ValueError(f"the trajectory has {traj.positions.shape[1]} joints; the arm has {n}")
+        lo, hi = np.asarray(self.model.lower), np.asarray(self.model.upper)
+        if np.any(traj.positions < lo - 1e-6) or np.any(traj.positions > hi + 1e-6):
+            raise Unreachable("arm", "a trajectory point is outside the joint limits")
+        if np.max(np.abs(traj.positions[0] - self._q)) > self.cfg.trajectory_start_tol_rad and traj.times[0] == 0:
+            raise Unreachable("arm", "the trajectory does not start at the current joint state")
+        vlim = np.asarray(self.model.velocity_limits)
+        if len(traj.times) > 1:
+            v = np.diff(traj.positions, axis=0) / np.diff(traj.times)[:, None]
+            if np.any(np.abs(v) > vlim * 1.05 + 1e-9):
+                raise Unreachable("arm", "the trajectory exceeds the joint velocity limits")
+        if traj.times[0] > 0:  # the first segment starts from the current state
+            traj = JointTrajectory(
+                np.concatenate([[0.0], traj.times]),
+                np.vstack([self._q, traj.positions]),
+                None if traj.velocities is None else np.vstack([np.zeros_like(self._q), traj.velocities]),
+            )
+        self._traj = traj
+        self._traj_t = 0.0
+        self._arm_status = MotionStatus(MotionState.RUNNING)
+
+    def _arm_stop(self) -> None:
+        if self._traj is not None:
+            self._traj = None
+            self._arm_status = MotionStatus(MotionState.STOPPED)
+        self._qd = np.zeros_like(self._q)
+
+    # ------------------------------------------------------------------ gripper and grasping
+    def T_world_base(self) -> FloatArray:
+        """The true base pose (4x4)."""
+        return self._base_pose.as_matrix()
+
+    def T_world_tcp(self) -> FloatArray:
+        """The true TCP pose (4x4)."""
+        return self.T_world_base() @ self.model.fk_in_robot_base(self._q, "tcp")
+
+    def _grasp_candidate(self) -> tuple[str, float, FloatArray] | tuple[None, str, None]:
+        """The object the closing fingers would hold: (name, width, new object pose), or (None, why, None)."""
+        g = self.cfg.grasp
+        T = self.T_world_tcp()
+        R, p = T[:3, :3], T[:3, 3]
+        close_axis = R[:, 1]
+        best: tuple[str, float, FloatArray] | None = None
+        why = "no object between the fingers"
+        best_d = g.capture_radius_m
+        for st in self.world.objects.values():
+            if st.held:
+                continue
+            c_world = st.pose[:3, 3]
+            d = float(np.linalg.norm(c_world - p))
+            if d > g.capture_radius_m:
+                continue
+            c = R.T @ (c_world - p)
+            w = _extent_along(st.spec.shape, st.spec.extents, st.pose[:3, :3], close_axis)
+            opening = self._grip_close_start_w
+            if abs(c[1]) - w / 2 > opening / 2:
+                continue  # not between the fingers
+            if abs(c[0]) > g.center_tol_x_m + 0.5 * _extent_along(
+                st.spec.shape, st.spec.extents, st.pose[:3, :3], R[:, 0]
+            ):
+                continue  # beside the pads
+            if not (g.reach_window_m[0] <= c[2] <= g.reach_window_m[1]):
+                why = f"the fingers do not reach the middle of {st.name} (offset {c[2]:+.3f} m along the approach)"
+                continue
+            if abs(c[0]) > g.center_tol_x_m:
+                why = f"the pads meet {st.name} off its centre ({c[0]:+.3f} m)"
+                continue
+            if not st.spec.graspable:
+                why = f"{st.name} is not graspable"
+                continue
+            if w + 2 * abs(c[1]) > opening + 1e-9 or w >= self._grip_range[1]:
+                why = f"{st.name} ({w * 1000:.0f} mm across) does not fit between the open fingers"
+                continue
+            if d < best_d:
+                # A parallel gripper centres the object between its fingers as it closes.
+                new_pose = st.pose.copy()
+                new_pose[:3, 3] = c_world - close_axis * c[1]
+                best, best_d = (st.name, w, new_pose), d
+        if best is None:
+            return None, why, None
+        return best
+
+    def _step_gripper(self, dt: float) -> None:
+        if self._grip_status.state is not MotionState.RUNNING:
+            return
+        step = self.cfg.gripper_speed_mps * dt
+        w, target = self._grip_w, self._grip_target
+        if target > w:  # opening
+            self._grip_w = min(target, w + step)
+            if self._held is not None:
+                held_w = self._held_width
+                if self._grip_w > held_w + 0.004:
+                    self._release()
+        else:
+            if self._held is not None:  # stalled on the held object
+                self._grip_status = MotionStatus(MotionState.SUCCEEDED)
+                return
+            new_w = max(target, w - step)
+            # Contact happens when the fingers reach the width of an object between them.
+            name, info, pose = self._grasp_candidate()
+            if name is not None and isinstance(info, float) and pose is not None and new_w <= info:
+                self._grip_w = max(info - self.cfg.grasp.squeeze_m, self._grip_range[0])
+                self._attach(name, pose, info)
+                self._grip_status = MotionStatus(MotionState.SUCCEEDED)
+                return
+            self._grip_w = new_w
+            if new_w <= target + 1e-12 and new_w <= 0.005 + self._grip_range[0]:
+                self.events.append(SimEvent(self.time, "grasp_failed", str(info)))
+        if abs(self._grip_w - self._grip_target) < 1e-9:
+            self._grip_status = MotionStatus(MotionState.SUCCEEDED)
+
+    _held_width = 0.0
+
+    def _attach(self, name: str, pose: FloatArray, width: float) -> None:
+        self._held = name
+        self._held_width = width
+        T_tcp = self.T_world_tcp()
+        self._T_tcp_obj = np.linalg.inv(T_tcp) @ pose
+        st = self.world.objects[name]
+        st.held = True
+        self.world.move_object(name, pose, "gripper")
+        self.events.append(SimEvent(self.time, "grasp", f"{name} ({width * 1000:.0f} mm)"))
+
+    def _follow_held(self) -> None:
+        if self._held is None or self._T_tcp_obj is None:
+            return
+        pose = self.T_world_tcp() @ self._T_tcp_obj
+        if not np.allclose(pose, self.world.objects[self._held].pose, atol=1e-9):
+            self.world.move_object(self._held, pose, "gripper")
+
+    def _release(self) -> None:
+        name = self._held
+        if name is None:
+            return
+        st = self.world.objects[name]
+        st.held = False
+        self._held = None
+        self._T_tcp_obj = None
+        x, y, z = st.pose[:3, 3]
+        bottom = z - _extent_along(st.spec.shape, st.spec.extents, st.pose[:3, :3], np.array([0.0, 0.0, 1.0])) / 2
+        support_z, support = self.world.support_below(float(x), float(y), float(bottom) + 0.02, exclude=name)
+        yaw = math.atan2(st.pose[1, 0], st.pose[0, 0]) if abs(st.pose[2, 2]) > 0.5 else 0.0
+        from drivers.sim.geometry import pose_xyz_yaw
+
+        self.world.move_object(name, pose_xyz_yaw(float(x), float(y), support_z + st.spec.extents[2] / 2, yaw), support)
+        self.events.append(SimEvent(self.time, "release", f"{name} -> {support}"))
+
+    def _gripper_move(self, width: float) -> None:
+        lo, hi = self._grip_range
+        if not (lo - 1e-9 <= width <= hi + 1e-9):
+            raise ValueError(f"gripper width {width} m is outside [{lo}, {hi}]")
+        self._grip_target = float(width)
+        if width < self._grip_w:
+            self._grip_close_start_w = self._grip_w if self._held is None else self._grip_close_start_w
+        self._grip_status = MotionStatus(MotionState.RUNNING)
+
+    # ------------------------------------------------------------------ camera and SLAM
+    def T_base_camera(self) -> FloatArray:
+        """The camera optical frame in the base frame (from the arm's kinematics)."""
+        return np.asarray(self.model.camera_pose_in_base(self._q))
+
+    def _layout(self) -> Layout:
+        if self._layout_cache is None or self._layout_cache[0] != self.world.layout_version:
+            self._layout_cache = (
+                self.world.layout_version,
+                {n: o.pose.copy() for n, o in self.world.objects.items()},
+            )
+        return self._layout_cache
+
+    def _capture(self) -> None:
+        fid = self._frame_id
+        self._frame_id += 1
+        self._next_frame += 1
+        T_bc = self.T_base_camera()
+        dropped = bool(self._cam_rng.random() < self.cfg.camera_dropout_prob)
+        cap = _Capture(fid, self.time, self.T_world_base(), T_bc, self._layout(), dropped)
+        self._captures[fid] = cap
+        while len(self._captures) > self.cfg.frames_kept:
+            self._captures.popitem(last=False)
+        self.slam.observe_frame(fid, self.time, T_bc, slam_tick=fid % self.cfg.slam_every_n_frames == 0)
+        T_wc = cap.T_world_base @ T_bc
+        intr = self.intrinsics.scaled(160, 120)
+        rng = self.cfg.depth.max_range_m
+
+        def visible(point: FloatArray, iid: int) -> bool:
+            return self.renderer.visible(T_wc, intr, point, iid, min(rng, 3.5))
+
+        move = self.human.update(self.time, visible)
+        if move is not None:
+            self.events.append(
+                SimEvent(self.time, "relocation", f"{move.name}: {move.from_support} -> {move.to_support}")
+            )
+
+    def render_capture(self, frame_id: int) -> tuple[RenderResult, NDArray[np.float32]]:
+        """The noiseless rendering and the noisy depth of a captured frame (cached)."""
+        if frame_id in self._rendered:
+            return self._rendered[frame_id]
+        cap = self._captures.get(frame_id)
+        if cap is None:
+            raise SensorDropout("camera", f"frame {frame_id} is not kept any more")
+        T_wc = cap.T_world_base @ cap.T_base_camera
+        r = self.renderer.render(T_wc, self.intrinsics, cap.layout)
+        cos_v = np.abs(np.einsum("hwc,hwc->hw", r.normals, r.ray_dirs))
+        rng = np.random.default_rng(_seed(self.scene.name, self.seed, "depth", frame_id))
+        depth = apply_depth_noise(r.depth, r.instance, cos_v, self._specular_ids, rng, self.cfg.depth)
+        self._rendered[frame_id] = (r, depth)
+        while len(self._rendered) > 3:
+            self._rendered.popitem(last=False)
+        return r, depth
+
+    def latest_frame(self) -> RGBDFrame:
+        """The newest kept frame that was not dropped (see `SimCamera.latest_frame`)."""
+        for fid in reversed(self._captures):
+            cap = self._captures[fid]
+            if cap.dropped:
+                continue
+            if self.time - cap.stamp > self.cfg.stream_timeout_s:
+                break
+            r, depth = self.render_capture(fid)
+            return RGBDFrame(fid, cap.stamp, r.color, depth, self.intrinsics, cap.T_base_camera.copy())
+        raise SensorDropout("camera", f"no camera frame in the last {self.cfg.stream_timeout_s} s")
+
+
+# --------------------------------------------------------------------------------------------------------------
+# Devices (the drivers.interfaces protocols)
+# --------------------------------------------------------------------------------------------------------------
+
+
+class SimClock:
+    """Robot time of the simulator."""
+
+    def __init__(self, sim: Simulator) -> None:
+        self._sim = sim
+
+    def now(self) -> float:
+        return self._sim.time
+
+
+class SimBase:
+    """The simulated Ranger Mini: omnidirectional, acceleration-limited, stopped by furniture."""
+
+    def __init__(self, sim: Simulator) -> None:
+        self._sim = sim
+
+    @property
+    def limits(self) -> BaseLimits:
+        return self._sim.cfg.base_limits
+
+    def set_velocity(self, vx: float, vy: float, wz: float) -> None:
+        s = self._sim
+        if s._base_fault is not None:
+            err, s._base_fault = s._base_fault, None
+            raise err
+        s._base_cmd = np.array([vx, vy, wz], dtype=float)
+        s._base_cmd_time = s.time
+        if any((vx, vy, wz)):
+            s._base_status = MotionStatus(MotionState.RUNNING)
+
+    def stop(self) -> None:
+        s = self._sim
+        s._base_cmd = np.zeros(3)
+        s._base_vel = np.zeros(3)
+        if s._base_status.state is MotionState.RUNNING:
+            s._base_status = MotionStatus(MotionState.STOPPED)
+
+    def odometry(self) -> Pose2D:
+        return self._sim.slam.odom
+
+    def velocity(self) -> Twist2D:
+        v = self._sim._base_vel
+        return Twist2D(float(v[0]), float(v[1]), float(v[2]))
+
+    def status(self) -> MotionStatus:
+        return self._sim._base_status
+
+
+class SimArm:
+    """The simulated xArm6: follows trajectories exactly, stops before hitting furniture."""
+
+    def __init__(self, sim: Simulator) -> None:
+        self._sim = sim
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(self._sim.model.joint_names)
+
+    def joint_state(self) -> JointState:
+        s = self._sim
+        return JointState(self.joint_names, s._q.copy(), s._qd.copy(), s.time)
+
+    def execute(self, trajectory: JointTrajectory) -> None:
+        self._sim._arm_execute(trajectory)
+
+    def stop(self) -> None:
+        self._sim._arm_stop()
+
+    def status(self) -> MotionStatus:
+        return self._sim._arm_status
+
+
+class SimGripper:
+    """The simulated xArm gripper: 0 to 86 mm at 0.1 m/s; closing stalls on an object it holds."""
+
+    def __init__(self, sim: Simulator) -> None:
+        self._sim = sim
+
+    @property
+    def range_m(self) -> tuple[float, float]:
+        lo, hi = self._sim._grip_range
+        return (lo, hi)
+
+    def open(self) -> None:
+        self._sim._gripper_move(self._sim._grip_range[1])
+
+    def move_to(self, width_m: float) -> None:
+        self._sim._gripper_move(width_m)
+
+    def width(self) -> float:
+        return float(self._sim._grip_w)
+
+    def stop(self) -> None:
+        s = self._sim
+        s._grip_target = s._grip_w
+        if s._grip_status.state is MotionState.RUNNING:
+            s._grip_status = MotionStatus(MotionState.STOPPED)
+
+    def status(self) -> MotionStatus:
+        return self._sim._grip_status
+
+
+class SimCamera:
+    """The simulated D435i on the wrist: 15 Hz, 640x480, D435i-like depth errors."""
+
+    def __init__(self, sim: Simulator) -> None:
+        self._sim = sim
+
+    @property
+    def intrinsics(self) -> CameraIntrinsics:
+        return self._sim.intrinsics
+
+    @property
+    def rate_hz(self) -> float:
+        return self._sim.cfg.camera_hz
+
+    def latest_frame(self) -> RGBDFrame:
+        return self._sim.latest_frame()
+
+
+class SimSlam:
+    """The simulated SLAM backend: drifting estimates, keyframes, local corrections and loop closures."""
+
+    def __init__(self, sim: Simulator) -> None:
+        self._sim = sim
+
+    def estimate(self, frame_id: int) -> SlamEstimate:
+        try:
+            return self._sim.slam.frames[frame_id]
+        except KeyError:
+            raise SensorDropout("slam", f"no estimate for frame {frame_id} (not captured or too old)") from None
+
+    def base_pose(self) -> Pose2D:
+        return self._sim.slam.base_estimate()
+
+    def poll_updates(self) -> list[PoseGraphUpdate]:
+        return self._sim.slam.drain_updates()
+
+    def keyframe_poses(self) -> dict[int, FloatArray]:
+        return self._sim.slam.keyframe_poses()
+
+
+class GroundTruth:
+    """The simulator's truth, for the simulated perception models and for scoring; never for the skills."""
+
+    def __init__(self, sim: Simulator) -> None:
+        self._sim = sim
+
+    def base_pose(self) -> Pose2D:
+        """The true base pose in the world (= map) frame."""
+        return self._sim._base_pose
+
+    def camera_pose(self, frame_id: int | None = None) -> FloatArray:
+        """The true camera-to-world pose now, or of a kept frame."""
+        s = self._sim
+        if frame_id is None:
+            return s.T_world_base() @ s.T_base_camera()
+        cap = s._captures.get(frame_id)
+        if cap is not None:
+            return cap.T_world_base @ cap.T_base_camera
+        kf = s.slam.true_camera_pose(frame_id)
+        if kf is None:
+            raise KeyError(frame_id)
+        return kf
+
+    def object_pose(self, name: str) -> FloatArray:
+        """The true 4x4 world pose of an object's centre."""
+        return self._sim.world.objects[name].pose.copy()
+
+    def object_support(self, name: str) -> str:
+        """What the object rests on: "floor", a furniture or container name, or "gripper"."""
+        return self._sim.world.where_is(name)
+
+    def object_names(self) -> list[str]:
+        """Every movable object and container."""
+        return list(self._sim.world.objects)
+
+    def held_object(self) -> str | None:
+        """The name of the object in the gripper, if any."""
+        return self._sim._held
+
+    def instances(self) -> dict[int, str]:
+        """Instance id -> entity name (floor, walls, furniture, objects, containers)."""
+        return {i: inst.name for i, inst in self._sim.world.instances.items()}
+
+    def instance_ids(self, frame_id: int) -> NDArray[np.int32]:
+        """The instance-id image of a kept frame (0 where nothing was hit)."""
+        return self._sim.render_capture(frame_id)[0].instance
+
+    def true_depth(self, frame_id: int) -> NDArray[np.float32]:
+        """The noiseless z-depth of a kept frame (inf where nothing was hit)."""
+        return self._sim.render_capture(frame_id)[0].depth
+
+    def relocations(self) -> list[Relocation]:
+        """The human's moves so far."""
+        return list(self._sim.human.relocations)
+
+    def events(self) -> list[SimEvent]:
+        """Everything notable so far (collisions, grasps, releases, relocations)."""
+        return list(self._sim.events)
+
+    def base_position_error(self) -> float:
+        """Distance between SLAM's current base estimate and the truth (m)."""
+        return self._sim.slam.base_estimate().distance_to(self._sim._base_pose)
+
+
+def make_sim(scene: str | Path | Scene = "S1", seed: int = 0, **config: Any) -> Simulator:
+    """A simulator with `SimConfig` fields overridden by keyword (e.g. ``make_sim("S3", width=320, height=240)``)."""
+    return Simulator(scene, seed, replace(SimConfig(), **config))
