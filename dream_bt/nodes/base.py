@@ -1,0 +1,355 @@
+"""The base classes of every dream-bt node: BehaviorTree.CPP's tick semantics on py_trees behaviours.
+
+py_trees gives the behaviour life cycle (``initialise`` / ``update`` / ``terminate``, ``stop`` to halt), the
+composites and decorators to hang children on, typed ports, and the blackboard. What BehaviorTree.CPP files
+need beyond that lives here:
+
+* :meth:`BTNode.execute_tick` is BehaviorTree.CPP's ``executeTick()``: the precondition attributes
+  (``_failureIf``, ``_successIf``, ``_skipIf``, ``_while``) may decide the result without ticking the node,
+  the node ticks, and the postcondition scripts (``_onSuccess``, ``_onFailure``, ``_post``) run on completion.
+  A skipped node keeps its status and returns :data:`SKIPPED` to its parent.
+* Parents reset completed children to IDLE (py_trees ``INVALID``) and halt running ones, as BehaviorTree.CPP's
+  ``resetChildren()`` / ``haltChild()`` do; ``_onHalted`` runs when a running node is halted.
+* Every status change is reported to the tree's observers as it happens (the event log, the live view), so a
+  node that fails and is reset within one tick is still seen failing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar, Final
+
+from py_trees import behaviour, common, composites, decorators
+from py_trees.ports import NoDataAvailable, PortInformation, PortsMixin
+
+from dream_bt.blackboard import Scope, ScopeEnvironment
+from dream_bt.clock import Clock, SimulatedClock
+from dream_bt.errors import SourceLocation, TreeRuntimeError
+from dream_bt.ports import coerce, type_name
+from dream_bt.scripting import Script, ScriptError, is_truthy
+
+if TYPE_CHECKING:
+    from dream_bt.treemodel import NodeSpec
+
+Status = common.Status
+
+#: What :meth:`BTNode.execute_tick` returns for a skipped node. A node's own status is never "skipped":
+#: BehaviorTree.CPP keeps the previous status and only tells the parent; py_trees' INVALID plays that part
+#: at this one boundary because a tick can never legitimately return IDLE.
+SKIPPED: Final = Status.INVALID
+
+StatusObserver = Callable[["BTNode", Status, Status], None]
+
+
+def status_name(status: Status) -> str:
+    """BehaviorTree.CPP's name of a status (py_trees' INVALID is IDLE)."""
+    return "IDLE" if status == Status.INVALID else status.name
+
+
+@dataclass
+class TreeContext:
+    """What all nodes of one built tree share: the clock, the status observers, the scripting enums."""
+
+    clock: Clock = field(default_factory=SimulatedClock)
+    observers: list[StatusObserver] = field(default_factory=list)
+    enums: dict[str, int] = field(default_factory=dict)
+
+
+@dataclass
+class NodeBinding:
+    """Where a node sits: its spec in the file, its path in the tree, its blackboard scope, its conditions."""
+
+    path: str
+    scope: Scope
+    context: TreeContext
+    spec: NodeSpec | None = None
+    preconditions: list[tuple[str, Script]] = field(default_factory=list)
+    postconditions: dict[str, Script] = field(default_factory=dict)
+
+    @property
+    def location(self) -> SourceLocation:
+        """The file and line the node was written on."""
+        return self.spec.location if self.spec is not None else SourceLocation()
+
+
+class BTNode(PortsMixin):
+    """The mixin every dream-bt node has first in its bases (before a py_trees class).
+
+    Subclasses set :attr:`BT_ID` (the node type in tree files; the class name by default),
+    :attr:`BT_CATEGORY`, the number of children they accept, and their ports.
+    """
+
+    BT_ID: ClassVar[str] = ""
+    BT_CATEGORY: ClassVar[str] = "Action"
+    MIN_CHILDREN: ClassVar[int] = 0
+    MAX_CHILDREN: ClassVar[int | None] = 0
+    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
+    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
+    #: Ports whose text is handed to the node as written, never resolved as a {key} reference.
+    RAW_PORTS: ClassVar[frozenset[str]] = frozenset()
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        # dream-bt keeps its own registry (with categories and palettes), so py_trees' is left alone.
+        kwargs.setdefault("register", False)
+        super().__init_subclass__(**kwargs)
+        if "BT_ID" not in cls.__dict__:
+            cls.BT_ID = cls.__name__
+
+    # The builder attaches the binding right after construction.
+    bt: NodeBinding
+
+    @property  # type: ignore[override]
+    def status(self) -> Status:
+        """The node's status (py_trees' INVALID is BehaviorTree.CPP's IDLE)."""
+        return self.__dict__.get("_status", Status.INVALID)  # type: ignore[no-any-return]
+
+    @status.setter
+    def status(self, value: Status) -> None:
+        old = self.__dict__.get("_status", Status.INVALID)
+        self.__dict__["_status"] = value
+        binding = self.__dict__.get("bt")
+        if binding is not None and old != value:
+            for observer in binding.context.observers:
+                observer(self, old, value)
+
+    # ------------------------------------------------------------------ ticking
+    def execute_tick(self) -> Status:
+        """Tick once with preconditions and postconditions; return the status, or :data:`SKIPPED`."""
+        decided = self._check_preconditions()
+        new_status = decided if decided is not None else self.tick_node()
+        if new_status == SKIPPED:
+            return SKIPPED
+        self.status = new_status
+        if new_status in (Status.SUCCESS, Status.FAILURE):
+            self._run_postconditions(new_status)
+        return new_status
+
+    def tick_node(self) -> Status:
+        """The node's own tick (BehaviorTree.CPP's ``tick()``); returns RUNNING, SUCCESS, FAILURE or SKIPPED."""
+        raise NotImplementedError
+
+    def tick(self) -> Any:
+        """py_trees' tick generator, so that :class:`py_trees.trees.BehaviourTree` can drive the tree."""
+        self.execute_tick()
+        yield self
+
+    def halt_node(self) -> None:
+        """Halt this node (and what runs below it) and leave it IDLE, as BehaviorTree.CPP's ``haltNode()``."""
+        was_running = self.status == Status.RUNNING
+        self.stop(Status.INVALID)
+        if was_running:
+            script = self.bt.postconditions.get("_onHalted") if hasattr(self, "bt") else None
+            if script is not None:
+                self._run_script("_onHalted", script)
+
+    def reset_status(self) -> None:
+        """Set IDLE without halting (for a node that is already completed)."""
+        self.status = Status.INVALID
+
+    def _check_preconditions(self) -> Status | None:
+        binding = self.__dict__.get("bt")
+        if binding is None or not binding.preconditions:
+            return None
+        for attribute, script in binding.preconditions:
+            if self.status == Status.INVALID:
+                value = is_truthy(self._run_script(attribute, script))
+                if value:
+                    if attribute == "_failureIf":
+                        return Status.FAILURE
+                    if attribute == "_successIf":
+                        return Status.SUCCESS
+                    if attribute == "_skipIf":
+                        return SKIPPED
+                elif attribute == "_while":
+                    return SKIPPED
+            elif self.status == Status.RUNNING and attribute == "_while":
+                if not is_truthy(self._run_script(attribute, script)):
+                    self.halt_node()
+                    return SKIPPED
+        return None
+
+    def _run_postconditions(self, status: Status) -> None:
+        post = self.bt.postconditions if "bt" in self.__dict__ else {}
+        if not post:
+            return
+        key = "_onSuccess" if status == Status.SUCCESS else "_onFailure"
+        if key in post:
+            self._run_script(key, post[key])
+        if "_post" in post:
+            self._run_script("_post", post["_post"])
+
+    def _run_script(self, what: str, script: Script) -> Any:
+        try:
+            return script.evaluate(self.script_environment())
+        except ScriptError as exc:
+            raise self.runtime_error(f"{what} script '{script.source.strip()}' failed: {exc}") from None
+
+    # ------------------------------------------------------------------ data
+    def script_environment(self) -> ScopeEnvironment:
+        """The scripting environment over this node's blackboard scope."""
+        return ScopeEnvironment(self.bt.scope, self.bt.context.enums)
+
+    def runtime_error(self, message: str) -> TreeRuntimeError:
+        """An error that names this node, its path and where it was written."""
+        binding = self.__dict__.get("bt")
+        if binding is None:
+            return TreeRuntimeError(message, self.name)
+        return TreeRuntimeError(message, binding.path, binding.location)
+
+    def read(self, port: str) -> Any:
+        """The value of an input port, converted to the port's type as BehaviorTree.CPP does.
+
+        Raises:
+            TreeRuntimeError: when the port has no value or the value cannot be the port's type.
+        """
+        info = self.input_ports()[port]
+        if port in self.RAW_PORTS:
+            spec = self.bt.spec
+            if spec is not None and port in spec.attributes:
+                return spec.attributes[port]
+            if info.has_default:
+                return info.default_value
+            raise self.runtime_error(f"input port '{port}' is not set")
+        client = self.blackboard_client
+        if not client.exists(port):
+            if info.has_default:
+                return info.default_value
+            raise self.runtime_error(f"input port '{port}' has no value (its blackboard entry is not set)")
+        value = client.get(port)
+        try:
+            return coerce(value, info.data_type)
+        except TypeError as exc:
+            raise self.runtime_error(f"input port '{port}' expects {type_name(info.data_type)}: {exc}") from None
+
+    def read_or(self, port: str, fallback: Any) -> Any:
+        """Like :meth:`read`, but ``fallback`` when the port has no value at all."""
+        try:
+            return self.read(port)
+        except (TreeRuntimeError, NoDataAvailable):
+            if self.blackboard_client.exists(port):
+                raise
+            return fallback
+
+    def write(self, port: str, value: Any) -> None:
+        """Write an output port."""
+        self.blackboard_client.set(port, value)
+
+    @property
+    def clock(self) -> Clock:
+        """The tree's clock."""
+        return self.bt.context.clock
+
+
+class BTAction(BTNode, behaviour.Behaviour):
+    """A leaf: py_trees' ``initialise`` / ``update`` / ``terminate`` life cycle, ticked as BehaviorTree.CPP does.
+
+    ``terminate(Status.INVALID)`` while RUNNING is a halt: a leaf that moves hardware stops it there.
+    """
+
+    BT_CATEGORY = "Action"
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name=name)
+
+    def tick_node(self) -> Status:
+        """Initialise when not running, update, and terminate on completion."""
+        if self.status != Status.RUNNING:
+            self.initialise()
+        new_status = self.update()
+        if new_status not in (Status.RUNNING, Status.SUCCESS, Status.FAILURE):
+            raise self.runtime_error(f"update() returned {new_status}; a leaf returns RUNNING, SUCCESS or FAILURE")
+        if new_status != Status.RUNNING:
+            self.stop(new_status)
+        return new_status
+
+    def update(self) -> Status:
+        """The leaf's work for one tick."""
+        raise NotImplementedError
+
+
+class BTCondition(BTAction):
+    """A leaf that checks and never runs: it returns SUCCESS or FAILURE in the tick it is asked."""
+
+    BT_CATEGORY = "Condition"
+
+
+def halt_child(child: BTNode) -> None:
+    """BehaviorTree.CPP's ``haltChild()``: halt the child if it is running, then leave it IDLE."""
+    if child.status == Status.RUNNING:
+        child.halt_node()
+    child.reset_status()
+
+
+class BTControl(BTNode, composites.Composite):
+    """A node with one or more children (Sequence, Fallback, Parallel...)."""
+
+    BT_CATEGORY = "Control"
+    MIN_CHILDREN = 1
+    MAX_CHILDREN = None
+
+    def __init__(self, name: str, children: list[behaviour.Behaviour] | None = None) -> None:
+        super().__init__(name=name, children=children)
+
+    @property
+    def bt_children(self) -> list[BTNode]:
+        """The children, typed as dream-bt nodes."""
+        return self.children  # type: ignore[return-value]
+
+    def reset_children(self) -> None:
+        """BehaviorTree.CPP's ``resetChildren()``: halt running children, set every child IDLE."""
+        for child in self.bt_children:
+            halt_child(child)
+
+    def update(self) -> Status:
+        """Unused: a control's work is :meth:`tick_node` (py_trees requires the method)."""
+        return self.status
+
+    def on_halt(self) -> None:
+        """Reset the node's own bookkeeping (current child, counters) when it is halted."""
+
+    def stop(self, new_status: Status = Status.INVALID) -> None:
+        """Halting (``new_status`` INVALID) halts the children first, as BehaviorTree.CPP's ``halt()``."""
+        if new_status == Status.INVALID:
+            self.reset_children()
+            self.on_halt()
+            self.current_child = None
+        self.terminate(new_status)
+        self.status = new_status
+        self.iterator = self.tick()
+
+
+class BTDecorator(BTNode, decorators.Decorator):
+    """A node with exactly one child."""
+
+    BT_CATEGORY = "Decorator"
+    MIN_CHILDREN = 1
+    MAX_CHILDREN = 1
+
+    def __init__(self, name: str, child: behaviour.Behaviour) -> None:
+        super().__init__(name=name, child=child)
+
+    @property
+    def child(self) -> BTNode:
+        """The decorated child."""
+        return self.decorated  # type: ignore[return-value]
+
+    def reset_child(self) -> None:
+        """BehaviorTree.CPP's ``resetChild()``."""
+        halt_child(self.child)
+
+    def update(self) -> Status:
+        """Unused: a decorator's work is :meth:`tick_node` (py_trees requires the method)."""
+        return self.status
+
+    def on_halt(self) -> None:
+        """Reset the node's own bookkeeping when it is halted."""
+
+    def stop(self, new_status: Status = Status.INVALID) -> None:
+        """Halting halts the child first."""
+        if new_status == Status.INVALID:
+            self.reset_child()
+            self.on_halt()
+        self.terminate(new_status)
+        self.status = new_status
+        self.iterator = self.tick()

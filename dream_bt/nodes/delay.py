@@ -1,0 +1,46 @@
+"""Delay: wait ``delay_msec`` milliseconds of tree time, then tick the child.
+
+.. code-block:: xml
+
+    <Delay delay_msec="2000">
+        <Localize query="{pick}" target="{pick_target}"/>
+    </Delay>
+"""
+
+from __future__ import annotations
+
+from py_trees.ports import PortInformation
+
+from dream_bt.nodes.base import BTDecorator, Status
+
+
+class Delay(BTDecorator):
+    """BehaviorTree.CPP's ``Delay`` (``DelayNode``)."""
+
+    INPUT_PORTS = {
+        "delay_msec": PortInformation(data_type=int, description="milliseconds to wait before ticking the child"),
+    }
+
+    def __init__(self, name: str, child) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(name=name, child=child)
+        self.started_at: float | None = None
+        self.delay_ms = 0
+
+    def tick_node(self) -> Status:
+        """RUNNING until the delay has passed; then the child's result."""
+        now = self.clock.now()
+        if self.started_at is None:
+            self.delay_ms = int(self.read("delay_msec"))
+            self.started_at = now
+            self.status = Status.RUNNING
+        if (now - self.started_at) * 1000.0 < self.delay_ms - 1e-6:
+            return Status.RUNNING
+        result = self.child.execute_tick()
+        if result in (Status.SUCCESS, Status.FAILURE):
+            self.started_at = None
+            self.reset_child()
+        return result
+
+    def on_halt(self) -> None:
+        """Cancel the wait."""
+        self.started_at = None

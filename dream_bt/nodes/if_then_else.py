@@ -1,0 +1,55 @@
+"""IfThenElse: the first child is the condition; SUCCESS runs the second, FAILURE the third (if any).
+
+.. code-block:: xml
+
+    <IfThenElse>
+        <IsHolding object="{pick}"/>
+        <Place query="{place}"/>
+        <Pickup query="{pick}"/>
+    </IfThenElse>
+
+With two children, a failing condition fails the node. The condition is not re-checked while the chosen
+branch runs.
+"""
+
+from __future__ import annotations
+
+from dream_bt.nodes.base import SKIPPED, BTControl, Status
+
+
+class IfThenElse(BTControl):
+    """BehaviorTree.CPP's ``IfThenElse``."""
+
+    MIN_CHILDREN = 2
+    MAX_CHILDREN = 3
+
+    def __init__(self, name: str, children: list | None = None) -> None:
+        super().__init__(name=name, children=children)
+        self.branch = 0
+
+    def tick_node(self) -> Status:
+        """Check the condition once, then run the chosen branch to completion."""
+        children = self.bt_children
+        self.status = Status.RUNNING
+        if self.branch == 0:
+            condition = children[0].execute_tick()
+            if condition == Status.RUNNING:
+                return Status.RUNNING
+            if condition == SKIPPED:
+                return SKIPPED
+            if condition == Status.SUCCESS:
+                self.branch = 1
+            elif len(children) == 3:
+                self.branch = 2
+            else:
+                return Status.FAILURE
+        result = children[self.branch].execute_tick()
+        if result == Status.RUNNING:
+            return Status.RUNNING
+        self.reset_children()
+        self.branch = 0
+        return result
+
+    def on_halt(self) -> None:
+        """Check the condition again next time."""
+        self.branch = 0

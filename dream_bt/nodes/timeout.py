@@ -1,0 +1,54 @@
+"""Timeout: halt the child and fail if it is still running ``msec`` milliseconds (tree time) after it started.
+
+.. code-block:: xml
+
+    <Timeout msec="120000">
+        <Navigate target="{pick_target}"/>
+    </Timeout>
+
+Time is the tree's clock, so a simulated run times out in simulated time. BehaviorTree.CPP fires a timer
+thread between ticks; here the deadline is checked at the start of each tick, which gives the same trace
+when ticks are periodic.
+"""
+
+from __future__ import annotations
+
+from py_trees.ports import PortInformation
+
+from dream_bt.nodes.base import BTDecorator, Status
+
+
+class Timeout(BTDecorator):
+    """BehaviorTree.CPP's ``Timeout`` (``TimeoutNode``)."""
+
+    INPUT_PORTS = {
+        "msec": PortInformation(data_type=int, description="milliseconds the child may run"),
+    }
+
+    def __init__(self, name: str, child) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(name=name, child=child)
+        self.started_at: float | None = None
+        self.limit_ms = 0
+
+    def tick_node(self) -> Status:
+        """Start the deadline on the first tick; fail once it has passed with the child running."""
+        now = self.clock.now()
+        if self.started_at is None:
+            self.limit_ms = int(self.read("msec"))
+            self.started_at = now
+            self.status = Status.RUNNING
+        elif self.limit_ms > 0 and (now - self.started_at) * 1000.0 >= self.limit_ms - 1e-6:
+            if self.child.status == Status.RUNNING:
+                self.child.halt_node()
+                self.feedback_message = f"timed out after {self.limit_ms} ms"
+                self.started_at = None
+                return Status.FAILURE
+        result = self.child.execute_tick()
+        if result in (Status.SUCCESS, Status.FAILURE):
+            self.started_at = None
+            self.reset_child()
+        return result
+
+    def on_halt(self) -> None:
+        """Cancel the deadline."""
+        self.started_at = None

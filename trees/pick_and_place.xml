@@ -1,0 +1,68 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Pick and place, as the DREAM paper runs it: Navigate, Pickup, Navigate, Place.
+  The runner writes the parsed instruction to the root blackboard: {pick} and {place}.
+  Recovery is tree structure (Nav2 style):
+    - AcquireTarget: the memory first (Localize); if it does not know, explore frontiers until it does.
+    - ApproachTarget: navigate to a docking point; when the target is not where memory said (a human moved
+      it), Reacquire it nearby, or explore again, then navigate again.
+    - a failed Pickup or Place is followed by Reacquire and a new approach.
+-->
+<root BTCPP_format="4" main_tree_to_execute="PickAndPlace">
+
+  <BehaviorTree ID="PickAndPlace">
+    <Sequence name="pick_and_place">
+      <SubTree ID="Fetch" name="fetch" object="{pick}" object_target="{pick_target}"/>
+      <SubTree ID="Deliver" name="deliver" container="{place}" container_target="{place_target}"/>
+    </Sequence>
+  </BehaviorTree>
+
+  <BehaviorTree ID="Fetch">
+    <Sequence name="fetch_sequence">
+      <SubTree ID="AcquireTarget" name="find_object" query="{object}" target="{object_target}"/>
+      <RecoveryNode name="pickup_with_recovery" number_of_retries="2">
+        <Sequence name="approach_and_pick">
+          <SubTree ID="ApproachTarget" name="navigate_to_object" query="{object}" target="{object_target}"/>
+          <Pickup name="pickup" query="{object}" target="{object_target}"/>
+        </Sequence>
+        <Reacquire name="reacquire_object" query="{object}" target="{object_target}"/>
+      </RecoveryNode>
+    </Sequence>
+  </BehaviorTree>
+
+  <BehaviorTree ID="Deliver">
+    <Sequence name="deliver_sequence">
+      <SubTree ID="AcquireTarget" name="find_container" query="{container}" target="{container_target}"/>
+      <RecoveryNode name="place_with_recovery" number_of_retries="2">
+        <Sequence name="approach_and_place">
+          <SubTree ID="ApproachTarget" name="navigate_to_container" query="{container}" target="{container_target}"/>
+          <Place name="place" query="{container}" target="{container_target}"/>
+        </Sequence>
+        <Reacquire name="reacquire_container" query="{container}" target="{container_target}"/>
+      </RecoveryNode>
+    </Sequence>
+  </BehaviorTree>
+
+  <BehaviorTree ID="AcquireTarget">
+    <Fallback name="acquire">
+      <Localize name="localize" query="{query}" target="{target}"/>
+      <RetryUntilSuccessful name="explore_until_found" num_attempts="12">
+        <Sequence name="explore_step">
+          <Explore name="explore" query="{query}" min_goal_distance="0.85"/>
+          <Localize name="localize_after_explore" query="{query}" target="{target}"/>
+        </Sequence>
+      </RetryUntilSuccessful>
+    </Fallback>
+  </BehaviorTree>
+
+  <BehaviorTree ID="ApproachTarget">
+    <RecoveryNode name="approach" number_of_retries="3">
+      <Navigate name="navigate" query="{query}" target="{target}" docking_distance="0.85" horizon="16"/>
+      <Fallback name="reacquire_or_explore">
+        <Reacquire name="reacquire" query="{query}" target="{target}" focus_radius="2.0" stale_distance="0.5"/>
+        <SubTree ID="AcquireTarget" name="explore_again" query="{query}" target="{target}"/>
+      </Fallback>
+    </RecoveryNode>
+  </BehaviorTree>
+
+</root>

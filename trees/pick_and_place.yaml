@@ -1,0 +1,124 @@
+# The YAML twin of pick_and_place.xml (dream-bt convert trees/pick_and_place.xml trees/pick_and_place.yaml).
+BTCPP_format: 4
+main_tree_to_execute: PickAndPlace
+trees:
+  PickAndPlace:
+    Sequence:
+      name: pick_and_place
+      children:
+      - SubTree:
+          ID: Fetch
+          name: fetch
+          object: '{pick}'
+          object_target: '{pick_target}'
+      - SubTree:
+          ID: Deliver
+          name: deliver
+          container: '{place}'
+          container_target: '{place_target}'
+  Fetch:
+    Sequence:
+      name: fetch_sequence
+      children:
+      - SubTree:
+          ID: AcquireTarget
+          name: find_object
+          query: '{object}'
+          target: '{object_target}'
+      - RecoveryNode:
+          name: pickup_with_recovery
+          number_of_retries: '2'
+          children:
+          - Sequence:
+              name: approach_and_pick
+              children:
+              - SubTree:
+                  ID: ApproachTarget
+                  name: navigate_to_object
+                  query: '{object}'
+                  target: '{object_target}'
+              - Pickup:
+                  name: pickup
+                  query: '{object}'
+                  target: '{object_target}'
+          - Reacquire:
+              name: reacquire_object
+              query: '{object}'
+              target: '{object_target}'
+  Deliver:
+    Sequence:
+      name: deliver_sequence
+      children:
+      - SubTree:
+          ID: AcquireTarget
+          name: find_container
+          query: '{container}'
+          target: '{container_target}'
+      - RecoveryNode:
+          name: place_with_recovery
+          number_of_retries: '2'
+          children:
+          - Sequence:
+              name: approach_and_place
+              children:
+              - SubTree:
+                  ID: ApproachTarget
+                  name: navigate_to_container
+                  query: '{container}'
+                  target: '{container_target}'
+              - Place:
+                  name: place
+                  query: '{container}'
+                  target: '{container_target}'
+          - Reacquire:
+              name: reacquire_container
+              query: '{container}'
+              target: '{container_target}'
+  AcquireTarget:
+    Fallback:
+      name: acquire
+      children:
+      - Localize:
+          name: localize
+          query: '{query}'
+          target: '{target}'
+      - RetryUntilSuccessful:
+          name: explore_until_found
+          num_attempts: '12'
+          children:
+          - Sequence:
+              name: explore_step
+              children:
+              - Explore:
+                  name: explore
+                  query: '{query}'
+                  min_goal_distance: '0.85'
+              - Localize:
+                  name: localize_after_explore
+                  query: '{query}'
+                  target: '{target}'
+  ApproachTarget:
+    RecoveryNode:
+      name: approach
+      number_of_retries: '3'
+      children:
+      - Navigate:
+          name: navigate
+          query: '{query}'
+          target: '{target}'
+          docking_distance: '0.85'
+          horizon: '16'
+      - Fallback:
+          name: reacquire_or_explore
+          children:
+          - Reacquire:
+              name: reacquire
+              query: '{query}'
+              target: '{target}'
+              focus_radius: '2.0'
+              stale_distance: '0.5'
+          - SubTree:
+              ID: AcquireTarget
+              name: explore_again
+              query: '{query}'
+              target: '{target}'
