@@ -65,7 +65,7 @@ class Renderer:
         self._sky = np.array([0.6, 0.65, 0.7], dtype=np.float32)
         rng = np.random.default_rng(texture_seed)
         # A per-instance brightness pattern (stuck to the surface through the hit point): cheap texture.
-        self._tex_gain = rng.uniform(0.04, 0.12, size=n_ids + 1).astype(np.float32)
+        self._tex_gain = rng.uniform(0.03, 0.07, size=n_ids + 1).astype(np.float32)
         self._tex_gain[FLOOR_ID] = 0.06
         self._static_mesh, self._static_inst = self._build_static()
         self._ray_cache: dict[tuple[int, int, float, float, float, float], NDArray[np.float32]] = {}
@@ -169,7 +169,8 @@ class Renderer:
         t_safe = np.where(hit, t_hit, 0.0).astype(np.float32)
         points = c["origin"] + d * t_safe[..., None]
         # Texture: a blocky brightness pattern fixed to world coordinates (5 cm cells), hashed per instance.
-        cell = np.floor(points * 20.0).astype(np.int32).view(np.uint32)
+        # (the point is pushed 1 mm into the surface so that faces lying on a cell boundary do not flicker)
+        cell = np.floor((points - 0.001 * n) * 20.0).astype(np.int32).view(np.uint32)
         h = cell[..., 0] * np.uint32(73856093) ^ cell[..., 1] * np.uint32(19349663)
         h ^= cell[..., 2] * np.uint32(83492791) ^ inst.view(np.uint32) * np.uint32(1640531527)
         h ^= h >> np.uint32(13)

@@ -52,8 +52,8 @@ objects:
   - {name: hot dog, shape: ellipsoid, size: [0.16, 0.045, 0.045], colour: [205, 125, 70], on: island_2, at: [5.4, 6.75], yaw: 90}
   - {name: hamburger, shape: cylinder, size: [0.08, 0.055], colour: [175, 105, 50], on: island_2, at: [5.6, 6.75]}
   - {name: blue mug, shape: cylinder, size: [0.08, 0.095], colour: blue, on: table_d, at: [2.5, 11.95]}
-  - {name: white mug, shape: cylinder, size: [0.08, 0.095], colour: white, on: table_d, at: [2.8, 11.95]}
-  - {name: cup, shape: cylinder, size: [0.07, 0.09], colour: [225, 215, 195], on: table_d, at: [3.2, 11.95]}
+  - {name: white mug, shape: cylinder, size: [0.08, 0.095], colour: white, on: table_d, at: [3.5, 11.95]}
+  - {name: cup, shape: cylinder, size: [0.07, 0.09], colour: [225, 215, 195], on: table_d, at: [2.1, 11.95]}
   - {name: soda can, shape: cylinder, size: [0.066, 0.122], colour: [200, 20, 25], on: table_b, at: [10.4, 2.45], specular: true}
   - {name: bottle, shape: cylinder, size: [0.065, 0.22], colour: [60, 140, 200], on: counter_back, at: [5.8, 13.49], specular: true}
   - {name: lemon, shape: ellipsoid, size: [0.068, 0.055, 0.055], colour: [240, 225, 60], on: side_table, at: [1.65, 3.1]}

@@ -1,0 +1,202 @@
+"""Scene files: the four built-in scenes, their contents, the loader's errors, and the ``scene`` command."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from drivers.sim.cli import main as scene_main
+from drivers.sim.geometry import Rect, rects_overlap
+from drivers.sim.scene import SceneError, list_scenes, load_scene, parse_scene
+
+SCENES = ["S1", "S2", "S3", "S4"]
+SIZES = {"S1": (8, 8), "S2": (6, 12), "S3": (12, 14), "S4": (12, 14)}
+REQUIRED = [
+    "orange", "tangerine", "red pepper", "green pepper", "yellow pepper", "hot dog", "hamburger",
+    "blue mug", "white mug", "green bowl", "red bowl", "blue bowl", "basket",
+]  # fmt: skip
+
+
+def test_builtin_scenes_are_listed() -> None:
+    assert list_scenes() == SCENES
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_scene_contents(name: str) -> None:
+    s = load_scene(name)
+    assert s.size == SIZES[name]
+    names = {o.name for o in s.objects}
+    for n in REQUIRED:
+        assert n in names, n
+    graspable = [o for o in s.objects if o.container is None and o.graspable]
+    assert len(graspable) >= 15
+    types = {f.type for f in s.furniture}
+    assert types == {"table", "counter", "shelf", "chair"}
+    hot, ham = s.object("hot dog"), s.object("hamburger")
+    assert math.dist(hot.at, ham.at) < 0.3 and hot.on == ham.on  # next to each other
+    assert s.object("green bowl").container == "bowl" and s.object("basket").container == "basket"
+    assert s.human.target == "orange" and s.human.mode == "after_seen" and s.human.count == 1
+    # every graspable object fits the gripper across some axis
+    for o in graspable:
+        assert min(o.extents[0], o.extents[1]) <= 0.086, o.name
+
+
+def _density_and_min_gap(name: str) -> tuple[float, float]:
+    """Furniture area per floor area, and the narrowest gap between two pieces that are not chairs."""
+    s = load_scene(name)
+    rects = [Rect(f.pose.x, f.pose.y, f.size[0] / 2, f.size[1] / 2, f.pose.theta) for f in s.furniture]
+    area = sum(4 * r.hx * r.hy for r in rects)
+    solid = [r for r, f in zip(rects, s.furniture, strict=True) if f.type != "chair"]
+    gaps = [_rect_gap(a, b) for i, a in enumerate(solid) for b in solid[i + 1 :] if not rects_overlap(a, b)]
+    return area / (s.size[0] * s.size[1]), min(g for g in gaps if g > 0.1)
+
+
+def _rect_gap(a: Rect, b: Rect) -> float:
+    def dist_point_rect(p: np.ndarray, r: Rect) -> float:
+        c, s = math.cos(r.yaw), math.sin(r.yaw)
+        d = p - np.array([r.cx, r.cy])
+        lx, ly = c * d[0] + s * d[1], -s * d[0] + c * d[1]
+        return math.hypot(max(abs(lx) - r.hx, 0.0), max(abs(ly) - r.hy, 0.0))
+
+    ca, cb = a.corners(), b.corners()
+    pa = [ca[i] + t * (ca[(i + 1) % 4] - ca[i]) for i in range(4) for t in np.linspace(0, 1, 21)]
+    pb = [cb[i] + t * (cb[(i + 1) % 4] - cb[i]) for i in range(4) for t in np.linspace(0, 1, 21)]
+    return min(min(dist_point_rect(p, b) for p in pa), min(dist_point_rect(p, a) for p in pb))
+
+
+def test_density_rises_and_s4_has_narrow_passages() -> None:
+    stats = {n: _density_and_min_gap(n) for n in SCENES}
+    density = [stats[n][0] for n in SCENES]
+    assert density[0] < density[1] and density[2] < density[3] and density[0] < density[3]
+    assert 0.55 <= stats["S4"][1] <= 0.7  # barely wider than the 0.50 m base
+    assert stats["S1"][1] > 1.0
+
+
+def _reachable_cells(name: str, res: float = 0.05) -> tuple[np.ndarray, float]:
+    """Cells where the base centre can be, reachable from the start (headings 0 and 90°, turning where free)."""
+    from scipy import ndimage
+
+    from drivers.sim.world import World
+
+    s = load_scene(name)
+    w = World.from_scene(s)
+    nx, ny = int(s.size[0] / res), int(s.size[1] / res)
+    xs = (np.arange(nx) + 0.5) * res
+    ys = (np.arange(ny) + 0.5) * res
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    occ = np.zeros((nx, ny), dtype=bool)
+    for r in w.obstacle_rects:
+        c, sn = math.cos(r.yaw), math.sin(r.yaw)
+        lx = c * (gx - r.cx) + sn * (gy - r.cy)
+        ly = -sn * (gx - r.cx) + c * (gy - r.cy)
+        occ |= (np.abs(lx) <= r.hx) & (np.abs(ly) <= r.hy)
+    hx, hy = int(round(0.37 / res)), int(round(0.25 / res))
+    k0 = np.ones((2 * hx + 1, 2 * hy + 1), dtype=bool)
+    free0 = ~ndimage.binary_dilation(occ, structure=k0)
+    free90 = ~ndimage.binary_dilation(occ, structure=k0.T)
+    rr = int(math.ceil(math.hypot(0.37, 0.25) / res))
+    yy, xx = np.mgrid[-rr : rr + 1, -rr : rr + 1]
+    turn = ~ndimage.binary_dilation(occ, structure=(xx**2 + yy**2) <= rr * rr)
+    lab0, _ = ndimage.label(free0)
+    lab90, _ = ndimage.label(free90)
+    i0, j0 = int(s.start.x / res), int(s.start.y / res)
+    start_heading_0 = abs(math.sin(s.start.theta)) < 0.5
+    comps0 = {int(lab0[i0, j0])} if start_heading_0 else set()
+    comps90 = set() if start_heading_0 else {int(lab90[i0, j0])}
+    assert (comps0 | comps90) != {0}, "start pose collides"
+    changed = True
+    while changed:
+        changed = False
+        m0 = np.isin(lab0, list(comps0)) & (lab0 > 0)
+        new90 = set(np.unique(lab90[m0 & turn]).tolist()) - {0}
+        m90 = np.isin(lab90, list(comps90)) & (lab90 > 0)
+        new0 = set(np.unique(lab0[m90 & turn]).tolist()) - {0}
+        if not new90 <= comps90 or not new0 <= comps0:
+            comps90 |= new90
+            comps0 |= new0
+            changed = True
+    reach = (np.isin(lab0, list(comps0)) & (lab0 > 0)) | (np.isin(lab90, list(comps90)) & (lab90 > 0))
+    return np.stack([gx[reach], gy[reach]], axis=1), res
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_every_object_has_a_reachable_docking_pose(name: str) -> None:
+    cells, _ = _reachable_cells(name)
+    s = load_scene(name)
+    for o in s.objects:
+        if o.on == "floor":
+            continue
+        d = np.hypot(cells[:, 0] - o.at[0], cells[:, 1] - o.at[1])
+        assert d.min() <= 0.85, f"{name}: no reachable base position within 0.85 m of {o.name} ({d.min():.2f} m)"
+
+
+def _err(text: str) -> SceneError:
+    with pytest.raises(SceneError) as ei:
+        parse_scene(text, "bad.yaml")
+    return ei.value
+
+
+GOOD = """size: [5, 5]
+start: [1, 1, 0]
+furniture:
+  - {name: t1, type: table, size: [1.2, 0.7, 0.75], pose: [3, 3, 0]}
+objects:
+  - {name: orange, shape: sphere, size: [0.075], colour: orange, on: t1, at: [3, 3]}
+"""
+
+
+def test_good_minimal_scene_parses() -> None:
+    s = parse_scene(GOOD, "good.yaml")
+    assert s.object("orange").on == "t1"
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "fragment"),
+    [
+        (GOOD.replace("type: table", "type: tabel"), 4, "expected one of table"),
+        (GOOD.replace("on: t1", "on: t2"), 6, "names no furniture"),
+        (GOOD.replace("at: [3, 3]}", "at: [4.5, 4.5]}"), 6, "not on the surface"),
+        (GOOD.replace("size: [0.075]", "size: [0.075, 2]"), 6, "must have 1 numbers"),
+        (GOOD.replace("start: [1, 1, 0]", "start: [1, 1]"), 2, "must have 3 numbers"),
+        (GOOD + "bogus: 1\n", 7, "unknown key 'bogus'"),
+        (GOOD.replace("size: [5, 5]", "size: [5, five]"), 1, "must be a number"),
+        ("size: [5, 5]\nstart: [1, 1, 0]\nfurniture: [\n", 4, "not valid YAML"),
+        (GOOD + "human: {target: banana}\n", 7, "names no object"),
+    ],
+)
+def test_malformed_scenes_name_file_and_line(text: str, line: int, fragment: str) -> None:
+    e = _err(text)
+    assert str(e).startswith(f"bad.yaml:{line}: "), str(e)
+    assert fragment in str(e)
+    assert "\n" not in str(e)
+    assert isinstance(e, ValueError)
+
+
+def test_cli_list_png_frame_and_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert scene_main(["--list"]) == 0
+    out = capsys.readouterr().out
+    assert all(n in out for n in SCENES)
+    png = tmp_path / "top.png"
+    assert scene_main(["S3", "--png", str(png)]) == 0
+    img = np.asarray(Image.open(png))
+    assert img.shape[0] > 1000 and img.shape[1] > 900
+    frame_dir = tmp_path / "frame"
+    assert scene_main(["S1", "--frame", str(frame_dir)]) == 0
+    assert (frame_dir / "camera-intrinsics.txt").is_file()
+    depth = np.asarray(Image.open(frame_dir / "frames" / "frame-000000.depth.png"))
+    assert depth.dtype == np.uint16 and depth.shape == (480, 640) and depth.max() > 500
+    color = np.asarray(Image.open(frame_dir / "frames" / "frame-000000.color.png"))
+    assert color.shape == (480, 640, 3)
+    pose = np.loadtxt(frame_dir / "frames" / "frame-000000.pose.txt")
+    assert pose.shape == (4, 4) and np.allclose(pose[3], [0, 0, 0, 1])
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(GOOD.replace("type: table", "type: tabel"))
+    capsys.readouterr()
+    assert scene_main([str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"{bad}:4: ")
+    assert scene_main([str(tmp_path / "missing.yaml")]) == 2

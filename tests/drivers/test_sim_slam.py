@@ -1,0 +1,155 @@
+"""The SLAM model: drift, keyframes, local corrections, and loop closures that move earlier keyframes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from drivers.interfaces import Pose2D
+from drivers.sim import Simulator, make_sim
+from drivers.sim.scene import HumanSpec
+from drivers.sim.slam import SlamConfig, SlamModel, se2_exp, se2_log
+
+T_BC = np.eye(4)  # a camera at the base origin looking along the optical z (enough for the model)
+
+
+def straight_drive(seed: int, distance: float, step: float = 0.025) -> SlamModel:
+    m = SlamModel(SlamConfig(), np.random.default_rng(seed), Pose2D(0.0, 0.0, 0.0))
+    n = round(distance / step)
+    for i in range(1, n + 1):
+        m.move(Pose2D(i * step, 0.0, 0.0))
+    return m
+
+
+def test_se2_log_exp_round_trip() -> None:
+    for p in (Pose2D(0.3, -0.2, 0.4), Pose2D(1.0, 2.0, -2.5), Pose2D(0.1, 0.0, 0.0)):
+        q = se2_exp(se2_log(p))
+        assert (q.x, q.y, q.theta) == pytest.approx((p.x, p.y, p.theta), abs=1e-9)
+
+
+def test_odometry_drift_magnitude() -> None:
+    """After 10 m, errors have the configured random-walk spread (2 cm/√m along track, 0.5°/√m in yaw)."""
+    along, yaw = [], []
+    for seed in range(150):
+        m = straight_drive(seed, 10.0, step=0.05)
+        est = m.base_estimate()
+        along.append(est.x - 10.0)
+        yaw.append(est.theta)
+    along_std = float(np.std(along))
+    yaw_std_deg = math.degrees(float(np.std(yaw)))
+    # random walk 0.02 * sqrt(10) = 0.063 m plus the scale error 0.005 * 10 = 0.05 m
+    assert 0.06 < along_std < 0.11
+    assert yaw_std_deg == pytest.approx(0.5 * math.sqrt(10), rel=0.2)
+    # overall about 2 % of the distance travelled
+    total = [straight_drive(s, 10.0, 0.05).base_estimate().distance_to(Pose2D(10, 0, 0)) for s in range(40)]
+    assert 0.1 < float(np.mean(total)) < 0.4
+
+
+def test_keyframes_every_0_3_m() -> None:
+    m = SlamModel(SlamConfig(), np.random.default_rng(0), Pose2D(0.0, 0.0, 0.0))
+    fid = 0
+    for i in range(1, 201):  # 5 m at 2.5 cm per frame, SLAM on every frame
+        m.move(Pose2D(i * 0.025, 0.0, 0.0))
+        m.observe_frame(fid, i * 0.2, T_BC, slam_tick=True)
+        fid += 1
+    xs = [kf.true_base.x for kf in m.keyframes]
+    assert len(m.keyframes) == pytest.approx(5.0 / 0.3, abs=2)
+    assert np.all(np.diff(xs) >= 0.3 - 1e-9)
+
+
+def test_keyframes_on_rotation_only() -> None:
+    m = SlamModel(SlamConfig(), np.random.default_rng(0), Pose2D(0.0, 0.0, 0.0))
+    for i in range(1, 61):  # turn 90° in place
+        m.move(Pose2D(0.0, 0.0, math.radians(1.5 * i)))
+        m.observe_frame(i, i * 0.2, T_BC, slam_tick=True)
+    assert 6 <= len(m.keyframes) <= 8  # the first and one every 15°
+
+
+def drive_to(sim: Simulator, x: float, y: float, speed: float = 0.5, timeout: float = 60.0) -> None:
+    """Drive holonomically (heading held) to a point, steering on the true pose (a test's privilege)."""
+    base = sim.robot.base
+    t_end = sim.time + timeout
+    while sim.time < t_end:
+        p = sim.ground_truth.base_pose()
+        dx, dy = x - p.x, y - p.y
+        d = math.hypot(dx, dy)
+        if d < 0.03:
+            base.stop()
+            sim.step(0.3)
+            return
+        v = min(speed, 1.2 * d)
+        c, s = math.cos(p.theta), math.sin(p.theta)
+        vx_w, vy_w = v * dx / d, v * dy / d
+        base.set_velocity(c * vx_w + s * vy_w, -s * vx_w + c * vy_w, -1.0 * p.theta)
+        sim.step(0.1)
+    raise AssertionError(f"did not reach ({x}, {y})")
+
+
+LOOP = [(8.3, 3.6), (8.3, 8.3), (3.8, 8.3), (3.8, 4.2), (6.0, 3.6)]
+
+
+def test_s3_drive_shows_drift_then_a_loop_closure_moving_earlier_keyframes() -> None:
+    sim = make_sim("S3", seed=3, width=32, height=24, human=HumanSpec(mode="never"))
+    slam = sim.robot.slam
+    errors: list[float] = []
+    loop_update = None
+    err_before_loop = 0.0
+    kf_before: dict[int, np.ndarray] = {}
+    for wx, wy in LOOP:
+        base = sim.robot.base
+        t_end = sim.time + 60
+        while sim.time < t_end:
+            p = sim.ground_truth.base_pose()
+            dx, dy = wx - p.x, wy - p.y
+            d = math.hypot(dx, dy)
+            if d < 0.03:
+                break
+            v = min(0.5, 1.2 * d)
+            c, s = math.cos(p.theta), math.sin(p.theta)
+            base.set_velocity(c * v * dx / d + s * v * dy / d, -s * v * dx / d + c * v * dy / d, -p.theta)
+            snapshot = slam.keyframe_poses()
+            err = sim.ground_truth.base_position_error()
+            sim.step(0.1)
+            for u in slam.poll_updates():
+                if u.loop_closure and loop_update is None:
+                    loop_update, err_before_loop, kf_before = u, err, snapshot
+            errors.append(sim.ground_truth.base_position_error())
+    base.stop()
+    assert not [e for e in sim.ground_truth.events() if e.kind == "base_collision"]
+    # drift: the error grew along the loop
+    assert max(errors) > 0.05
+    assert loop_update is not None, "no loop closure on returning to the start"
+    # many earlier keyframes moved at once, the oldest ones by little, the recent ones by more
+    moved = sorted(loop_update.poses)
+    assert len(moved) >= 15
+    shifts = [float(np.linalg.norm(loop_update.poses[k][:3, 3] - kf_before[k][:3, 3])) for k in moved if k in kf_before]
+    assert max(shifts) > 0.03
+    assert shifts[-1] > shifts[0]
+    # the correction brought the estimate near the truth again
+    err_after = sim.ground_truth.base_position_error()
+    assert err_after < err_before_loop
+    # the keyframes in the update are nearer the truth than before
+    before_err = [
+        np.linalg.norm(kf_before[k][:3, 3] - sim.ground_truth.camera_pose(k)[:3, 3]) for k in moved if k in kf_before
+    ]
+    after_err = [
+        np.linalg.norm(loop_update.poses[k][:3, 3] - sim.ground_truth.camera_pose(k)[:3, 3])
+        for k in moved
+        if k in kf_before
+    ]
+    assert float(np.mean(after_err)) < float(np.mean(before_err))
+
+
+def test_local_corrections_are_small_and_recent() -> None:
+    sim = make_sim("S1", seed=1, width=32, height=24, human=HumanSpec(mode="never"))
+    drive_to(sim, 4.0, 4.7, speed=0.3)
+    drive_to(sim, 3.0, 4.7, speed=0.3)
+    ups = [u for u in sim.robot.slam.poll_updates() if not u.loop_closure]
+    assert ups
+    kfs = sorted(sim.robot.slam.keyframe_poses())
+    for u in ups:
+        assert 1 <= len(u.poses) <= 5
+        assert all(k <= u.at_frame for k in u.poses)
+    assert len(kfs) >= 6
