@@ -94,11 +94,11 @@ def _reachable_cells(name: str, res: float = 0.05) -> tuple[np.ndarray, float]:
         lx = c * (gx - r.cx) + sn * (gy - r.cy)
         ly = -sn * (gx - r.cx) + c * (gy - r.cy)
         occ |= (np.abs(lx) <= r.hx) & (np.abs(ly) <= r.hy)
-    hx, hy = int(round(0.37 / res)), int(round(0.25 / res))
+    hx, hy = round(0.37 / res), round(0.25 / res)
     k0 = np.ones((2 * hx + 1, 2 * hy + 1), dtype=bool)
     free0 = ~ndimage.binary_dilation(occ, structure=k0)
     free90 = ~ndimage.binary_dilation(occ, structure=k0.T)
-    rr = int(math.ceil(math.hypot(0.37, 0.25) / res))
+    rr = math.ceil(math.hypot(0.37, 0.25) / res)
     yy, xx = np.mgrid[-rr : rr + 1, -rr : rr + 1]
     turn = ~ndimage.binary_dilation(occ, structure=(xx**2 + yy**2) <= rr * rr)
     lab0, _ = ndimage.label(free0)

@@ -49,11 +49,9 @@ def test_odometry_drift_magnitude() -> None:
 
 def test_keyframes_every_0_3_m() -> None:
     m = SlamModel(SlamConfig(), np.random.default_rng(0), Pose2D(0.0, 0.0, 0.0))
-    fid = 0
     for i in range(1, 201):  # 5 m at 2.5 cm per frame, SLAM on every frame
         m.move(Pose2D(i * 0.025, 0.0, 0.0))
-        m.observe_frame(fid, i * 0.2, T_BC, slam_tick=True)
-        fid += 1
+        m.observe_frame(i - 1, i * 0.2, T_BC, slam_tick=True)
     xs = [kf.true_base.x for kf in m.keyframes]
     assert len(m.keyframes) == pytest.approx(5.0 / 0.3, abs=2)
     assert np.all(np.diff(xs) >= 0.3 - 1e-9)
