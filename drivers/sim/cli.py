@@ -68,14 +68,14 @@ def run_scene(args: argparse.Namespace) -> int:
         print(f"wrote frame {frame.frame_id} to {args.frame}")
         did = True
     if not did:
-        graspable = [o.name for o in scene.objects if o.container is None and o.graspable]
-        containers = [o.name for o in scene.objects if o.container]
+        items = [o.name for o in scene.objects if o.container is None and o.graspable]
+        bins = [o.name for o in scene.objects if o.container]
         print(
             f"{scene.name}: {scene.size[0]:g} x {scene.size[1]:g} m, {len(scene.furniture)} furniture, "
-            f"{len(graspable)} graspable objects, {len(containers)} containers; the file is valid"
+            f"{len(items)} graspable objects, {len(bins)} containers; the file is valid"
         )
-        print("objects: " + ", ".join(graspable))
-        print("containers: " + ", ".join(containers))
+        print("objects: " + ", ".join(items))
+        print("containers: " + ", ".join(bins))
     return 0
 
 
