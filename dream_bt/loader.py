@@ -61,13 +61,15 @@ def format_document(doc: TreeDocument, fmt: str) -> str:
     return write_xml(doc) if fmt == "xml" else write_yaml(doc)
 
 
-def load_library(path: Path, palettes: list[Path] | None = None) -> TreeLibrary:
+def load_library(path: Path, palettes: list[Path] | None = None, extra: list[Path] | None = None) -> TreeLibrary:
     """Load a tree file, everything it includes, and extra node models.
 
     Args:
         path: the tree file.
         palettes: files whose ``TreeNodesModel`` / ``nodes_model`` declare nodes that are not registered here
             (``--nodes palette.xml``); such nodes become placeholders that validate and display.
+        extra: more tree files whose trees the first one may call (BehaviorTree.CPP's
+            ``registerBehaviorTreeFromFile`` before ``createTree``), ``--with FILE``.
 
     Raises:
         TreeFileError: for any file in the set, at its own path and line.
@@ -79,7 +81,11 @@ def load_library(path: Path, palettes: list[Path] | None = None) -> TreeLibrary:
         library.warnings.append(
             f'{path}:1: <root> has no BTCPP_format attribute; read as version 4 (write BTCPP_format="4")'
         )
-    _merge(library, root_doc, [path.resolve()], set())
+    done: set[Path] = set()
+    _merge(library, root_doc, [path.resolve()], done)
+    for other in extra or []:
+        if other.resolve() not in done:
+            _merge(library, read_document(other), [other.resolve()], done)
     for palette in palettes or []:
         doc = read_document(palette)
         if doc.trees and not doc.models:

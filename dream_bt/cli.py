@@ -1,0 +1,386 @@
+"""``dream-bt``: the command line.
+
+Commands: ``run`` (the main job), ``validate``, ``show``, ``convert``, ``nodes``, ``tick`` (test a tree
+without a robot), ``scene`` (the simulator's scenes), ``replay`` (memory log-and-replay) and ``bench``.
+Bad input prints ``file:line: message`` and exits 2; a task that fails exits 1; Ctrl-C exits 130.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import os
+import re
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from dream_bt import __version__
+from dream_bt.errors import (
+    MissingImplementationError,
+    TreeFileError,
+    TreeRuntimeError,
+    TreeValidationError,
+)
+from dream_bt.paths import default_tree_path
+
+EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+def _fail(message: str, code: int = EXIT_BAD_INPUT) -> int:
+    print(message, file=sys.stderr)
+    return code
+
+
+def _load(path: Path, palettes: list[Path] | None, extra: list[Path] | None = None) -> Any:
+    from dream_bt.loader import load_library
+
+    library = load_library(path, palettes, extra)
+    for warning in library.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    return library
+
+
+def _registry_for(library: Any) -> Any:
+    from dream_bt.registry import default_registry
+
+    return default_registry().with_placeholders(library.models.values(), origin="the file's TreeNodesModel")
+
+
+# ----------------------------------------------------------------------------------------------- validate
+def cmd_validate(args: argparse.Namespace) -> int:
+    """Validate each tree file; print OK or every problem."""
+    from dream_bt.validate import validate_library
+
+    failed = False
+    for path in args.trees:
+        try:
+            library = _load(path, args.nodes, args.with_trees)
+            errors = validate_library(library, _registry_for(library))
+        except TreeFileError as exc:
+            errors = [exc]
+            library = None
+        if errors:
+            failed = True
+            for error in errors:
+                print(error, file=sys.stderr)
+        elif library is not None:
+            count = sum(len(t.root.walk()) for t in library.trees.values() if t.root is not None)
+            print(f"{path}: OK ({len(library.trees)} trees, {count} nodes)")
+    return EXIT_BAD_INPUT if failed else EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------- show
+def cmd_show(args: argparse.Namespace) -> int:
+    """Print or draw a tree."""
+    from dream_bt.display import DisplayError, TreeView, render
+    from dream_bt.validate import validate_library
+
+    library = _load(args.tree, args.nodes, args.with_trees)
+    registry = _registry_for(library)
+    errors = validate_library(library, registry)
+    if errors:
+        raise TreeValidationError(errors)
+    view = TreeView(library, registry, args.tree_id, expand_subtrees=not args.collapse_subtrees)
+    fmt = args.format
+    if fmt == "text":
+        text = view.text(show_ports=not args.no_ports)
+        if args.output:
+            args.output.write_text(text + "\n", encoding="utf-8")
+        else:
+            print(text)
+        return EXIT_OK
+    if args.output is None:
+        if fmt == "dot":
+            print(view.dot().to_string())
+            return EXIT_OK
+        return _fail(f"dream-bt show: --format {fmt} writes a file; give it with -o FILE.{fmt}")
+    try:
+        render(view.dot(), args.output, fmt)
+    except DisplayError as exc:
+        return _fail(f"dream-bt show: {exc}")
+    print(f"wrote {args.output}")
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------- convert
+def cmd_convert(args: argparse.Namespace) -> int:
+    """Convert between XML and YAML."""
+    from dream_bt.loader import XML_SUFFIXES, YAML_SUFFIXES, format_document, read_document
+
+    suffix = args.output.suffix.lower()
+    if suffix in XML_SUFFIXES:
+        fmt = "xml"
+    elif suffix in YAML_SUFFIXES:
+        fmt = "yaml"
+    else:
+        return _fail(f"{args.output}: unknown output type '{suffix}'; expected .xml, .yaml or .yml")
+    document = read_document(args.input)
+    text = format_document(document, fmt)
+    tmp = args.output.with_name(args.output.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(args.output)
+    print(f"wrote {args.output}")
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------- nodes
+def cmd_nodes(args: argparse.Namespace) -> int:
+    """List the registered node types, or print them as a Groot2 palette."""
+    from dream_bt.registry import default_registry
+
+    registry = default_registry()
+    if args.format == "xml":
+        sys.stdout.write(registry.palette_xml(include_builtin=not args.no_builtin))
+        return EXIT_OK
+    for node_type in sorted(registry, key=lambda t: (t.category, t.id)):
+        if args.no_builtin and node_type.origin == "builtin":
+            continue
+        ports = ", ".join(
+            f"{p.name}:{p.type_name or '?'}{'' if p.direction == 'input' else ' (' + p.direction + ')'}"
+            for p in node_type.model.ports.values()
+        )
+        state = "" if node_type.implemented else "  [declared: " + node_type.unavailable + "]"
+        print(f"{node_type.category:<9} {node_type.id:<24} {ports}{state}")
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------- tick
+def cmd_tick(args: argparse.Namespace) -> int:
+    """Tick a tree with no robot and print the trace."""
+    from dream_bt.mocking import load_mock_rules
+    from dream_bt.testing import tick_trace
+
+    if args.ticks < 1:
+        return _fail(f"dream-bt tick: --ticks must be at least 1, not {args.ticks}")
+    rules = load_mock_rules(args.mock) if args.mock else None
+    records = tick_trace(
+        args.tree, ticks=args.ticks, tree_id=args.tree_id, mock=rules, period_ms=args.period_ms,
+        palettes=args.nodes,
+    )
+    if args.json:
+        for record in records:
+            print(record.to_json())
+        return EXIT_OK
+    for record in records:
+        print(f"tick {record.tick}: root {record.root}")
+        active = {name: status for name, status in record.statuses.items() if status != "IDLE"}
+        for name, status in active.items():
+            print(f"    {status:<8} {name}")
+        if record.blackboard:
+            entries = ", ".join(f"{k}={json.dumps(v)}" for k, v in record.blackboard.items())
+            print(f"    blackboard: {entries}")
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------- run
+def cmd_run(args: argparse.Namespace) -> int:
+    """The main job: instruction -> task -> tree -> ticks, in the simulator by default."""
+    from dream_bt.builder import build_tree
+    from dream_bt.eventlog import EventLog
+    from dream_bt.instruction import InstructionError, parse_instruction
+    from dream_bt.liveview import LiveView
+    from dream_bt.mocking import apply_mock_rules, load_mock_rules
+    from dream_bt.nodes.base import TreeContext
+    from dream_bt.runner import Runner, default_clock, print_result, write_result
+
+    try:
+        task = parse_instruction(args.instruction)
+    except InstructionError as exc:
+        return _fail(f"dream-bt run: {exc}")
+    library = _load(args.tree, args.nodes)
+    registry = _registry_for(library)
+    if args.mock:
+        library = apply_mock_rules(library, load_mock_rules(args.mock))
+    simulated = args.backend in ("sim", "none")
+    context = TreeContext(clock=default_clock(simulated))
+    try:
+        tree = build_tree(library, registry, args.tree_id, context=context)
+    except MissingImplementationError as exc:
+        return _fail(_missing_message(exc, args), EXIT_FAILURE)
+    run_dir = args.run_dir or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}-{_slug(task.pick)}"
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "task.json").write_text(
+        json.dumps({"instruction": task.instruction, "pick": task.pick, "place": task.place,
+                    "relation": task.relation, "tree": str(args.tree), "backend": args.backend}, indent=2) + "\n",
+        encoding="utf-8",
+    )
+    _draw_quietly(library, registry, run_dir / "tree.svg")
+    from dream_bt.blackboard import ScopeEnvironment
+
+    env = ScopeEnvironment(tree.scope)
+    for key, value in task.blackboard().items():
+        env.set(key, value)
+    log = EventLog(run_dir / "events.jsonl")
+    live = None if args.quiet else LiveView(registry)
+    runner = Runner(tree, rate_hz=args.rate, max_time_s=args.max_time, event_log=log, live=live)
+    print(f"dream-bt: {task.pick!r} -> {task.place!r}; tree {tree.tree_id} from {args.tree}; logs in {run_dir}",
+          file=sys.stderr)
+    result = runner.run()
+    write_result(result, run_dir)
+    print_result(result)
+    tree.dispose()
+    return result.exit_code
+
+
+def _missing_message(exc: MissingImplementationError, args: argparse.Namespace) -> str:
+    ids = ", ".join(exc.node_ids)
+    return (
+        f"dream-bt run: the tree {args.tree} validates, but its skill leaves ({ids}) have no behaviour in this "
+        "version: they come with the hybrid localizer and the navigation and manipulation skills (see "
+        "ROADMAP.md). Until then, exercise the tree's logic with scripted leaves: "
+        f"dream-bt tick {args.tree} --mock RULES, or dream-bt run \"...\" --mock RULES "
+        "(README: Testing trees without a robot)."
+    )
+
+
+def _draw_quietly(library: Any, registry: Any, output: Path) -> None:
+    from dream_bt.display import DisplayError, TreeView, render
+
+    try:
+        render(TreeView(library, registry).dot(), output, "svg")
+    except DisplayError as exc:
+        print(f"warning: no tree drawing in the run folder: {exc}", file=sys.stderr)
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")[:40] or "task"
+
+
+# ----------------------------------------------------------------------------------------------- rooms
+def _delegate(module: str, adder: str, runner: str, what: str) -> tuple[Callable[..., Any], Callable[..., int]]:
+    """Hook a command that another room provides, importing it only when used."""
+
+    def add(parser: argparse.ArgumentParser) -> None:
+        try:
+            getattr(importlib.import_module(module), adder)(parser)
+        except (ImportError, AttributeError):
+            parser.set_defaults(_unavailable=f"{what} is not available in this installation ({module})")
+
+    def run(args: argparse.Namespace) -> int:
+        if getattr(args, "_unavailable", None):
+            return _fail(f"dream-bt: {args._unavailable}", EXIT_FAILURE)
+        return int(getattr(importlib.import_module(module), runner)(args))
+
+    return add, run
+
+
+_ROOM_COMMANDS = {
+    "scene": ("drivers.sim.cli", "add_scene_arguments", "run_scene", "the simulator's scene tools", "List, draw and capture the simulator's scenes."),
+    "replay": ("memory.replay", "add_replay_arguments", "run_replay", "log-and-replay", "Replay an RGB-D log into an empty memory and measure it."),
+}
+_BENCH_COMMANDS = {
+    "memory": ("memory.bench", "add_bench_memory_arguments", "run_bench_memory", "the memory benchmark", "Both memory presets on one log (Table II)."),
+}
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser of every command."""
+    parser = argparse.ArgumentParser(
+        prog="dream-bt", description="A behavior-tree task executive for open-vocabulary mobile manipulation."
+    )
+    parser.add_argument("--version", action="version", version=f"dream-bt {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    def nodes_option(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--nodes", action="append", type=Path, default=[], metavar="PALETTE",
+                       help="a palette (TreeNodesModel XML or nodes_model YAML) describing unregistered nodes")
+        p.add_argument("--with", dest="with_trees", action="append", type=Path, default=[], metavar="FILE",
+                       help="another tree file whose trees this one calls (as if included)")
+
+    p = sub.add_parser("run", help="run a task from an instruction (the main job)")
+    p.add_argument("instruction", help='what to do, e.g. "put the orange into the green bowl"')
+    p.add_argument("--tree", type=Path, default=default_tree_path(), help="the task tree (default: %(default)s)")
+    p.add_argument("--tree-id", help="the tree to run (default: the file's main tree)")
+    p.add_argument("--backend", choices=("sim", "ros2", "none"), default="sim", help="where to run (default: sim)")
+    p.add_argument("--scene", default="S1", help="the simulator's scene (default: %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="the simulator's seed")
+    p.add_argument("--rate", type=float, default=10.0, help="ticks per second of robot time (default: 10)")
+    p.add_argument("--max-time", type=float, default=900.0, help="robot seconds before giving up (default: 900)")
+    p.add_argument("--run-dir", type=Path, help="where the logs go (default: runs/<time>-<object>)")
+    p.add_argument("--mock", type=Path, metavar="RULES", help="replace nodes by scripted leaves (no robot needed)")
+    p.add_argument("--quiet", action="store_true", help="no live view")
+    nodes_option(p)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("validate", help="check tree files without running them")
+    p.add_argument("trees", nargs="+", type=Path, metavar="TREE")
+    nodes_option(p)
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("show", help="print a tree, or draw it with graphviz")
+    p.add_argument("tree", type=Path, metavar="TREE")
+    p.add_argument("--tree-id", help="the tree to show (default: the main tree)")
+    p.add_argument("--format", choices=("text", "dot", "svg", "png"), default="text")
+    p.add_argument("-o", "--output", type=Path, help="write to this file")
+    p.add_argument("--collapse-subtrees", action="store_true", help="draw each called tree on its own")
+    p.add_argument("--no-ports", action="store_true", help="leave the ports out")
+    nodes_option(p)
+    p.set_defaults(func=cmd_show)
+
+    p = sub.add_parser("convert", help="convert a tree between XML and YAML (by the output's suffix)")
+    p.add_argument("input", type=Path)
+    p.add_argument("output", type=Path)
+    p.set_defaults(func=cmd_convert)
+
+    p = sub.add_parser("nodes", help="list the registered nodes, or print them as a Groot2 palette")
+    p.add_argument("--format", choices=("text", "xml"), default="text")
+    p.add_argument("--no-builtin", action="store_true", help="only the nodes that plugins register")
+    p.set_defaults(func=cmd_nodes)
+
+    p = sub.add_parser("tick", help="tick a tree without a robot and print each tick")
+    p.add_argument("tree", type=Path, metavar="TREE")
+    p.add_argument("--tree-id", help="the tree to tick (default: the main tree)")
+    p.add_argument("--ticks", type=int, default=12, help="the most ticks (default: 12)")
+    p.add_argument("--mock", type=Path, metavar="RULES", help="substitution rules (JSON or YAML)")
+    p.add_argument("--json", action="store_true", help="one JSON object per tick")
+    p.add_argument("--period-ms", type=float, default=100.0, help="simulated time per tick (default: 100)")
+    nodes_option(p)
+    p.set_defaults(func=cmd_tick)
+
+    command = next((a for a in (argv or []) if not a.startswith("-")), None)
+    for name, (module, adder, runner, what, help_text) in _ROOM_COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        add, run = _delegate(module, adder, runner, what)
+        if command == name:
+            add(p)
+        p.set_defaults(func=run)
+
+    p = sub.add_parser("bench", help="the paper's tables: memory (Table II); tasks and localizer follow")
+    bench = p.add_subparsers(dest="bench", metavar="BENCH", required=True)
+    for name, (module, adder, runner, what, help_text) in _BENCH_COMMANDS.items():
+        bp = bench.add_parser(name, help=help_text, description=help_text)
+        add, run = _delegate(module, adder, runner, what)
+        if command == "bench":
+            add(bp)
+        bp.set_defaults(func=run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; return its exit status."""
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    arguments = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(arguments)
+    args = parser.parse_args(arguments)
+    try:
+        return int(args.func(args))
+    except TreeValidationError as exc:
+        for error in exc.errors:
+            print(error, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (TreeFileError, TreeRuntimeError) as exc:
+        print(exc, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("dream-bt: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())
