@@ -48,8 +48,15 @@ class BuiltTree:
         self.behaviour_tree.setup(timeout=timeout, **resources)
 
     def tick(self) -> Status:
-        """One pass from the root (BehaviorTree.CPP's ``tickExactlyOnce()``); INVALID means the root skipped."""
-        return self.root.execute_tick()
+        """One pass from the root (BehaviorTree.CPP's ``tickExactlyOnce()``); INVALID means the root skipped.
+
+        As in BehaviorTree.CPP's ``Tree::tickRoot``, a root that completes is reset to IDLE afterwards, so
+        the next tick starts the tree over.
+        """
+        status = self.root.execute_tick()
+        if status in (Status.SUCCESS, Status.FAILURE):
+            self.root.reset_status()
+        return status
 
     def halt(self) -> None:
         """Halt everything that runs: every running leaf's ``terminate(INVALID)`` is called."""

@@ -15,6 +15,7 @@ from dream_bt.nodes.if_then_else import IfThenElse
 from dream_bt.nodes.inverter import Inverter
 from dream_bt.nodes.keep_running_until_failure import KeepRunningUntilFailure
 from dream_bt.nodes.parallel import Parallel
+from dream_bt.nodes.parallel_all import ParallelAll
 from dream_bt.nodes.pipeline_sequence import PipelineSequence
 from dream_bt.nodes.precondition import Precondition
 from dream_bt.nodes.rate_controller import RateController
@@ -42,6 +43,7 @@ BUILTIN_NODES: tuple[type[BTNode], ...] = (
     Fallback,
     ReactiveFallback,
     Parallel,
+    ParallelAll,
     IfThenElse,
     WhileDoElse,
     PipelineSequence,

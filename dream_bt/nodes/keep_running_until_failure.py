@@ -25,4 +25,5 @@ class KeepRunningUntilFailure(BTDecorator):
         if result == Status.SUCCESS:
             self.reset_child()
             return Status.RUNNING
-        return result
+        # RUNNING, and also SKIPPED: BehaviorTree.CPP returns the RUNNING it set above.
+        return Status.RUNNING

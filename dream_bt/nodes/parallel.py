@@ -36,7 +36,6 @@ class Parallel(BTControl):
         self._completed: set[int] = set()
         self._successes = 0
         self._failures = 0
-        self._skipped = 0
 
     def _threshold(self, value: int) -> int:
         count = len(self.children)
@@ -47,9 +46,8 @@ class Parallel(BTControl):
         success_setting = int(self.read("success_count"))
         failure_setting = int(self.read("failure_count"))
         children = self.bt_children
-        if self.status not in (Status.RUNNING, Status.SUCCESS, Status.FAILURE):
-            self._skipped = 0
         self.status = Status.RUNNING
+        skipped = 0
         need_success = self._threshold(success_setting)
         need_failure = self._threshold(failure_setting)
         if len(children) < need_success:
@@ -60,7 +58,7 @@ class Parallel(BTControl):
             if index not in self._completed:
                 result = child.execute_tick()
                 if result == SKIPPED:
-                    self._skipped += 1
+                    skipped += 1
                 elif result == Status.SUCCESS:
                     self._completed.add(index)
                     self._successes += 1
@@ -68,7 +66,7 @@ class Parallel(BTControl):
                     self._completed.add(index)
                     self._failures += 1
             if self._successes >= need_success or (
-                success_setting < 0 and self._successes + self._skipped >= need_success
+                success_setting < 0 and self._successes + skipped >= need_success
             ):
                 self._clear()
                 self.reset_children()
@@ -77,7 +75,7 @@ class Parallel(BTControl):
                 self._clear()
                 self.reset_children()
                 return Status.FAILURE
-        return SKIPPED if self._skipped == len(children) else Status.RUNNING
+        return SKIPPED if skipped == len(children) else Status.RUNNING
 
     def _clear(self) -> None:
         self._completed.clear()

@@ -26,6 +26,7 @@ class PipelineSequence(BTControl):
     def tick_node(self) -> Status:
         """Tick from the first child; stop at the furthest RUNNING child."""
         self.status = Status.RUNNING
+        skipped = 0
         for index, child in enumerate(self.bt_children):
             self.current_child = child
             result = child.execute_tick()
@@ -37,9 +38,12 @@ class PipelineSequence(BTControl):
                 self.last_ticked = index
                 return Status.RUNNING
             if result == SKIPPED:
-                continue
+                skipped += 1
         self.reset_children()
         self.last_ticked = 0
+        if skipped == len(self.children):
+            self.reset_status()  # Nav2 halts the whole node before reporting SKIPPED
+            return SKIPPED
         return Status.SUCCESS
 
     def on_halt(self) -> None:

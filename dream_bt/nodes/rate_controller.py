@@ -43,6 +43,7 @@ class RateController(BTDecorator):
             result = self.child.execute_tick()
             if result == Status.RUNNING:
                 return Status.RUNNING
+            self.reset_child()
             if result == Status.SUCCESS:
                 self.started_at = self.clock.now()
                 return Status.SUCCESS

@@ -75,8 +75,10 @@ class RecoveryNode(BTControl):
         return Status.FAILURE
 
     def _halt_in_place(self) -> None:
+        # Nav2 calls halt() inside tick(): ControlNode::halt() resets the children and the node's own status.
         self.reset_children()
         self.on_halt()
+        self.reset_status()
 
     def on_halt(self) -> None:
         """Forget the retries and start with the action."""

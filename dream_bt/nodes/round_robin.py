@@ -46,12 +46,13 @@ class RoundRobin(BTControl):
             else:
                 return Status.RUNNING
         self.halt_in_place()
-        return Status.FAILURE
+        return SKIPPED if skipped == len(children) else Status.FAILURE
 
     def halt_in_place(self) -> None:
-        """Nav2 calls ``halt()`` from inside ``tick()``: reset children and counters."""
+        """Nav2 calls ``halt()`` from inside ``tick()``: children, counters and the node's own status reset."""
         self.reset_children()
         self.on_halt()
+        self.reset_status()
 
     def on_halt(self) -> None:
         """Start from the first child with no failures counted."""

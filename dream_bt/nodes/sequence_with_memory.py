@@ -7,7 +7,9 @@
         <Place query="{place}"/>
     </SequenceWithMemory>
 
-Children that already succeeded are not ticked again until the whole sequence succeeds.
+Children that already succeeded are not ticked again until the whole sequence succeeds, and a halt keeps
+the position too. As in BehaviorTree.CPP v4, a child that succeeds within the tick it started hands control
+back to the tree (RUNNING) before the next child starts, so the tree stays interruptible between children.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ class SequenceWithMemory(BTControl):
         while self.index < len(children):
             child = children[self.index]
             self.current_child = child
+            previous = child.status
             result = child.execute_tick()
             if result == Status.RUNNING:
                 return Status.RUNNING
@@ -41,7 +44,11 @@ class SequenceWithMemory(BTControl):
                 return Status.FAILURE
             if result == SKIPPED:
                 self.skipped_count += 1
+                self.index += 1
+                continue
             self.index += 1
+            if previous == Status.INVALID and self.index < len(children):
+                return Status.RUNNING
         all_skipped = self.skipped_count == len(children)
         self.reset_children()
         self.index = 0
