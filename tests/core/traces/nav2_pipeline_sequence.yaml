@@ -43,7 +43,10 @@ cases:
         statuses: {}
         blackboard: {ticks_A: 2, ticks_B: 1, halted_B: 1}
 
-  - description: all children skipped makes the pipeline SKIPPED
+  - description: all children skipped makes the pipeline SKIPPED and it stays IDLE
+    why: >
+      PipelineSequence::tick never calls setStatus(RUNNING) (unlike BT.CPP's composites), and
+      executeTick does not store SKIPPED, so the node keeps the IDLE it had before the tick.
     xml: |
       <PipelineSequence name="P">
         <ScriptedStatus name="A" pattern="S" _skipIf="true"/>

@@ -54,7 +54,11 @@ cases:
         blackboard: {ticks_A: 2}
         absent: [ticks_B]
 
-  - description: skipped children are passed over and all skipped gives SKIPPED
+  - description: skipped children are passed over and all skipped gives SKIPPED with the node IDLE
+    why: >
+      After the loop RoundRobin calls halt() (ControlNode::halt resets its own status to IDLE) and then
+      returns SKIPPED, which executeTick does not store. Nav2's test_round_robin_node.cpp test_skikpped
+      checks the SKIPPED result; the same halt-then-return code is in every BT.CPP-v4 copy of the node.
     xml: |
       <RoundRobin name="RR">
         <ScriptedStatus name="A" pattern="S" _skipIf="true"/>
