@@ -1,0 +1,183 @@
+"""2D maps from the voxel memory (DREAM Sec. III-B): obstacle / navigable / frontier cells, V_T and V_S.
+
+Heights are taken along `config.up` above the floor (`config.floor_height`, or the 2nd percentile of the voxel
+heights when it is None). A cell is an obstacle if a voxel in it lies higher than `ground_threshold` (0.2 m),
+navigable if it has voxels and all lie at or below it, unknown otherwise; frontier cells are the unknown cells
+next to a navigable cell (4-neighbourhood), from which the explored region can grow.
+
+Grids are indexed [i, j], i along the plane's first axis `axes[0]`, j along `axes[1]` (for up = +z: x and y).
+The per-voxel cell assignment and the grids are cached until the voxel map changes, so polling them every few
+ticks is cheap.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from memory.config import MemoryConfig
+from memory.voxel_map import VoxelMap
+
+
+@dataclass(frozen=True)
+class GridMaps:
+    """Occupancy grids of one moment.
+
+    Attributes:
+        origin: plane coordinates (along `axes`) of the corner of cell [0, 0].
+        cell_size: cell edge in metres.
+        axes: (2, 3) unit vectors of the grid's i and j directions in the world.
+        up: the world up vector.
+        floor_height: floor height along `up`.
+        obstacle, navigable, frontier, unknown: (ni, nj) bool grids.
+        max_height: (ni, nj) highest voxel above the floor per cell (NaN where empty).
+    """
+
+    origin: np.ndarray
+    cell_size: float
+    axes: np.ndarray
+    up: np.ndarray
+    floor_height: float
+    obstacle: np.ndarray
+    navigable: np.ndarray
+    frontier: np.ndarray
+    unknown: np.ndarray
+    max_height: np.ndarray
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(ni, nj)."""
+        return (int(self.obstacle.shape[0]), int(self.obstacle.shape[1]))
+
+    def to_cell(self, points: np.ndarray) -> np.ndarray:
+        """(n, 2) integer cell indices of world points (may lie outside the grid)."""
+        pts = np.atleast_2d(np.asarray(points, np.float64))
+        plane = pts @ self.axes.T
+        return np.floor((plane - self.origin) / self.cell_size).astype(np.int64)
+
+    def to_world(self, cells: np.ndarray) -> np.ndarray:
+        """(n, 3) world points at the centres of `cells`, on the floor."""
+        ij = np.atleast_2d(np.asarray(cells, np.float64))
+        plane = self.origin + (ij + 0.5) * self.cell_size
+        return plane @ self.axes + self.floor_height * self.up
+
+
+def plane_axes(up: np.ndarray) -> np.ndarray:
+    """Two unit vectors perpendicular to `up` and to each other (x and y for up = +z)."""
+    up = up / np.linalg.norm(up)
+    ref = np.eye(3)[int(np.argmin(np.abs(up)))]
+    if abs(up[2]) > 0.9:
+        ref = np.array([1.0, 0.0, 0.0])
+    a = ref - up * (ref @ up)
+    a /= np.linalg.norm(a)
+    b = np.cross(up, a)
+    return np.stack([a, b])
+
+
+def _sigmoid(x: np.ndarray) -> np.ndarray:
+    return 1.0 / (1.0 + np.exp(-x))
+
+
+@dataclass
+class _Layout:
+    version: int
+    cell_size: float
+    slots: np.ndarray  # voxel slots sorted by cell
+    cell_of: np.ndarray  # flat cell per sorted voxel
+    starts: np.ndarray  # first sorted voxel of each occupied cell
+    cells: np.ndarray  # flat index of each occupied cell
+    grids: GridMaps
+
+
+class Maps2D:
+    """Builds and caches the 2D maps of a voxel map."""
+
+    def __init__(self, config: MemoryConfig) -> None:
+        self.config = config
+        self.up = np.asarray(config.up, np.float64)
+        self.axes = plane_axes(self.up)
+        self._cache: _Layout | None = None
+
+    def _layout(self, voxels: VoxelMap, cell_size: float | None) -> _Layout:
+        cs = float(cell_size or self.config.map_cell_size)
+        if self._cache is not None and self._cache.version == voxels.version and self._cache.cell_size == cs:
+            return self._cache
+        slots = voxels.slots
+        pos = voxels.positions(slots).astype(np.float64)
+        heights_abs = pos @ self.up
+        if self.config.floor_height is not None:
+            floor = float(self.config.floor_height)
+        else:
+            floor = float(np.percentile(heights_abs, 2.0)) if heights_abs.size else 0.0
+        heights = heights_abs - floor
+        plane = pos @ self.axes.T
+        if slots.size:
+            lo = np.floor(plane.min(axis=0) / cs) * cs - cs
+            hi = np.floor(plane.max(axis=0) / cs) * cs + 2 * cs
+        else:
+            lo = np.zeros(2)
+            hi = np.full(2, cs)
+        shape = np.maximum(np.rint((hi - lo) / cs).astype(np.int64), 1)
+        ij = np.clip(np.floor((plane - lo) / cs).astype(np.int64), 0, shape - 1)
+        flat = ij[:, 0] * shape[1] + ij[:, 1]
+        order = np.argsort(flat, kind="stable")
+        flat_sorted = flat[order]
+        starts = np.flatnonzero(np.r_[True, flat_sorted[1:] != flat_sorted[:-1]]) if flat.size else np.zeros(0, int)
+        cells = flat_sorted[starts]
+        n_cells = int(shape[0] * shape[1])
+        max_h = np.full(n_cells, np.nan)
+        if starts.size:
+            max_h[cells] = np.maximum.reduceat(heights[order], starts)
+        occupied = ~np.isnan(max_h)
+        obstacle = occupied & (np.nan_to_num(max_h, nan=-np.inf) > self.config.ground_threshold)
+        navigable = occupied & ~obstacle
+        unknown = ~occupied
+        nav2 = navigable.reshape(shape)
+        near_nav = np.zeros_like(nav2)
+        near_nav[1:, :] |= nav2[:-1, :]
+        near_nav[:-1, :] |= nav2[1:, :]
+        near_nav[:, 1:] |= nav2[:, :-1]
+        near_nav[:, :-1] |= nav2[:, 1:]
+        frontier = unknown.reshape(shape) & near_nav
+        grids = GridMaps(
+            origin=lo,
+            cell_size=cs,
+            axes=self.axes,
+            up=self.up,
+            floor_height=floor,
+            obstacle=obstacle.reshape(shape),
+            navigable=nav2,
+            frontier=frontier,
+            unknown=unknown.reshape(shape),
+            max_height=max_h.reshape(shape),
+        )
+        self._cache = _Layout(voxels.version, cs, slots[order], flat_sorted, starts, cells, grids)
+        return self._cache
+
+    def grids(self, voxels: VoxelMap, cell_size: float | None = None) -> GridMaps:
+        """The obstacle / navigable / frontier grids (cached until the voxel map changes)."""
+        return self._layout(voxels, cell_size).grids
+
+    def recency(self, voxels: VoxelMap, now: float, cell_size: float | None = None) -> np.ndarray:
+        """V_T per cell: σ(β_T (T* − μ_T)) with T* = max over the cell's voxels of (now − t); NaN where empty."""
+        lay = self._layout(voxels, cell_size)
+        out = np.full(lay.grids.obstacle.size, np.nan)
+        if lay.starts.size:
+            t_min = np.minimum.reduceat(voxels.times(lay.slots), lay.starts)
+            out[lay.cells] = _sigmoid(self.config.beta_t * ((now - t_min) - self.config.mu_t))
+        return out.reshape(lay.grids.shape)
+
+    def semantic(self, voxels: VoxelMap, query: np.ndarray, cell_size: float | None = None) -> np.ndarray:
+        """V_S per cell: σ(β_S (S* − μ_S)) with S* = max over the cell's voxels of f_q · f; NaN where empty."""
+        lay = self._layout(voxels, cell_size)
+        out = np.full(lay.grids.obstacle.size, np.nan)
+        if lay.starts.size:
+            q = np.asarray(query, np.float32).reshape(-1)
+            scores = voxels.scores(q, lay.slots).astype(np.float64)
+            s_max = np.maximum.reduceat(scores, lay.starts)
+            out[lay.cells] = _sigmoid(self.config.beta_s * (s_max - self.config.mu_s))
+        return out.reshape(lay.grids.shape)
+
+
+__all__ = ["GridMaps", "Maps2D", "plane_axes"]

@@ -1,0 +1,273 @@
+"""Log-and-replay (DREAM Sec. IV-C): rebuild a memory from an empty map, frame by frame, and measure it.
+
+`dream-bt replay LOG_DIR [--preset dream|dynamem] [--posegraph FILE] [--every N] [--json OUT]`. The log layout and
+the pose-graph format are in `memory.logformat` and docs/memory.md. Without a pose-graph file, keyframes are chosen
+as SLAM would: a frame becomes a keyframe when the camera moved more than `--kf-trans` metres or turned more than
+`--kf-rot-deg` degrees since the last keyframe (RTAB-Map's defaults, 0.1 m and 0.1 rad).
+
+Timed per frame: `SpatialMemory.add_frame` only (reading the log and running the encoder are excluded);
+pose-graph updates are timed separately.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from memory.config import PRESETS, MemoryConfig, MemoryConfigError
+from memory.features import FeatureSource, RandomColourProjection
+from memory.geometry import pose_difference
+from memory.logformat import LogFormatError, LogReader, PoseGraphUpdate, read_pose_graph
+from memory.spatial_memory import RmpReport, SpatialMemory
+
+MB = 1e6
+
+
+class KeyframeSelector:
+    """SLAM-like keyframe choice: the first frame, then whenever the camera moved or turned enough."""
+
+    def __init__(self, trans: float = 0.1, rot_deg: float = float(np.degrees(0.1))) -> None:
+        self.trans = trans
+        self.rot_deg = rot_deg
+        self._last: np.ndarray | None = None
+
+    def __call__(self, pose: np.ndarray) -> bool:
+        """Whether the frame with this camera-to-world pose is a keyframe (and remember it if so)."""
+        if self._last is not None:
+            dt, dtheta = pose_difference(self._last, pose)
+            if dt <= self.trans and dtheta <= self.rot_deg:
+                return False
+        self._last = pose.copy()
+        return True
+
+
+def process_rss() -> dict[str, float]:
+    """Current and peak resident set size of this process in MB."""
+    cur = peak = 0.0
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                cur = float(line.split()[1]) * 1024 / MB
+            elif line.startswith("VmHWM:"):
+                peak = float(line.split()[1]) * 1024 / MB
+    except OSError:  # pragma: no cover - not Linux
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / MB
+    return {"final": round(cur, 1), "peak": round(max(cur, peak), 1)}
+
+
+@dataclass
+class ReplayStats:
+    """Measurements of one memory over a replay."""
+
+    preset: str
+    memory: SpatialMemory
+    update_s: list[float] = field(default_factory=list)
+    footprint_b: list[int] = field(default_factory=list)
+    voxels: list[int] = field(default_factory=list)
+    updates: list[dict[str, Any]] = field(default_factory=list)
+
+    def record_update(self, after_frame: int, report: RmpReport) -> None:
+        """Remember what a pose-graph update did."""
+        self.updates.append(
+            {
+                "after_frame": after_frame,
+                "branch": report.branch.value,
+                "keyframes": report.decision.n_keyframes,
+                "inconsistent": len(report.decision.inconsistent),
+                "reintegrated": report.n_reintegrated,
+                "ms": round(report.seconds * 1000, 2),
+            }
+        )
+
+    def summary(self, series: bool = True) -> dict[str, Any]:
+        """The JSON-able summary (with the per-frame series unless `series` is False)."""
+        ms = np.asarray(self.update_s) * 1000.0
+        fp = np.asarray(self.footprint_b, dtype=np.float64) / MB
+        mem = self.memory
+        parts = {k: round(v / MB, 3) for k, v in mem.footprint().items()}
+        out: dict[str, Any] = {
+            "preset": self.preset,
+            "frames": len(self.update_s),
+            "update_ms": {
+                "median": round(float(np.median(ms)), 3) if ms.size else None,
+                "p95": round(float(np.percentile(ms, 95)), 3) if ms.size else None,
+                "max": round(float(ms.max()), 3) if ms.size else None,
+            },
+            "footprint_mb": {
+                "final": round(float(fp[-1]), 3) if fp.size else 0.0,
+                "peak": round(float(fp.max()), 3) if fp.size else 0.0,
+                "parts": parts,
+            },
+            "voxels": len(mem.voxels),
+            "observations": len(mem.observations),
+            "keyframes": mem.observations.n_keyframes,
+            "pose_graph_updates": self.updates,
+        }
+        if series:
+            out["update_ms"]["series"] = [round(float(x), 3) for x in ms]
+            out["footprint_mb"]["series"] = [round(float(x), 3) for x in fp]
+            out["voxel_series"] = self.voxels
+        return out
+
+
+def replay(
+    log: LogReader,
+    presets: Sequence[str] = ("dream",),
+    *,
+    configs: Sequence[MemoryConfig] | None = None,
+    frames: Sequence[int] | None = None,
+    pose_graph: Sequence[PoseGraphUpdate] = (),
+    keyframes: set[int] | None = None,
+    selector: KeyframeSelector | None = None,
+    encoder: FeatureSource | None = None,
+    progress: bool = True,
+) -> list[ReplayStats]:
+    """Replay a log into one fresh memory per preset, side by side (each frame is read and encoded once).
+
+    Args:
+        log: the log.
+        presets: preset names, one memory each.
+        configs: explicit configurations instead of `MemoryConfig.preset(name)` (same length as `presets`).
+        frames: the frame numbers to replay, in order (default: all).
+        pose_graph: updates, applied once the first replayed frame at or after `after_frame` is integrated.
+        keyframes: the keyframe frame numbers (default: every frame a pose-graph update names, or `selector`).
+        selector: keyframe choice when there is no pose graph (default: `KeyframeSelector()`).
+        encoder: the feature source (default: `RandomColourProjection` of the configured feature length).
+        progress: show a progress bar on stderr.
+    """
+    cfgs = list(configs) if configs is not None else [MemoryConfig.preset(p) for p in presets]
+    stats = [ReplayStats(name, SpatialMemory(cfg)) for name, cfg in zip(presets, cfgs, strict=True)]
+    enc = encoder or RandomColourProjection(dim=cfgs[0].feature_dim)
+    order = list(frames) if frames is not None else list(range(len(log)))
+    if keyframes is None and pose_graph:
+        keyframes = {i for upd in pose_graph for i in upd.poses}
+    select = selector or KeyframeSelector()
+    pending = sorted(pose_graph, key=lambda u: u.after_frame)
+    bar: Any = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(order), desc="replay", unit="frame", file=sys.stderr)
+    for index in order:
+        frame = log.frame(index)
+        features = enc.encode_image(frame.color)
+        is_kf = (index in keyframes) if keyframes is not None else select(frame.pose)
+        for st in stats:
+            start = time.perf_counter()
+            st.memory.add_frame(
+                frame.color, frame.depth, log.intrinsics, frame.pose, frame.timestamp, features, is_kf, obs_id=index
+            )
+            st.update_s.append(time.perf_counter() - start)
+            st.footprint_b.append(st.memory.footprint_bytes())
+            st.voxels.append(len(st.memory.voxels))
+        while pending and pending[0].after_frame <= index:
+            upd = pending.pop(0)
+            for st in stats:
+                st.record_update(upd.after_frame, st.memory.apply_pose_graph_update(upd.poses))
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(voxels=len(stats[0].memory.voxels), mb=f"{stats[0].footprint_b[-1] / MB:.0f}")
+    if bar is not None:
+        bar.close()
+    return stats
+
+
+def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of `dream-bt replay`."""
+    parser.add_argument("log_dir", type=Path, help="log directory in the 7-Scenes layout (docs/memory.md)")
+    parser.add_argument("--preset", choices=PRESETS, default="dream", help="memory preset (default: dream)")
+    parser.add_argument("--posegraph", type=Path, default=None, help="pose-graph JSON-lines file (docs/memory.md)")
+    parser.add_argument("--every", type=int, default=1, metavar="N", help="replay every N-th frame (default: 1)")
+    parser.add_argument("--start", type=int, default=0, help="first frame number (default: 0)")
+    parser.add_argument("--max-frames", type=int, default=None, help="stop after this many replayed frames")
+    parser.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the measurements as JSON")
+    parser.add_argument("--snapshot", type=Path, default=None, help="save the final memory snapshot to this file")
+    parser.add_argument("--fps", type=float, default=30.0, help="frame rate for timestamps (default: 30)")
+    parser.add_argument("--kf-trans", type=float, default=0.1, help="keyframe distance in m (default: 0.1)")
+    parser.add_argument(
+        "--kf-rot-deg", type=float, default=float(np.degrees(0.1)), help="keyframe angle in degrees (default: 5.73)"
+    )
+    parser.add_argument("--feature-dim", type=int, default=1152, help="feature length (default: 1152)")
+    parser.add_argument("--threads", type=int, default=1, help="torch CPU threads (default: 1)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def frame_selection(log: LogReader, start: int, every: int, max_frames: int | None) -> list[int]:
+    """The frame numbers that `--start/--every/--max-frames` select.
+
+    Raises:
+        ValueError: for a non-positive `every` or a start past the end.
+    """
+    if every < 1:
+        raise ValueError(f"--every is {every}; expected a positive integer")
+    if not 0 <= start < len(log):
+        raise ValueError(f"--start is {start}; expected a frame number in [0, {len(log) - 1}]")
+    frames = list(range(start, len(log), every))
+    return frames[:max_frames] if max_frames is not None else frames
+
+
+def run_replay(args: argparse.Namespace) -> int:
+    """Run `dream-bt replay`; returns the exit code (2 for bad input, with the reason on stderr)."""
+    try:
+        torch.set_num_threads(max(1, int(args.threads)))
+        log = LogReader(args.log_dir, fps=args.fps)
+        frames = frame_selection(log, args.start, args.every, args.max_frames)
+        updates = read_pose_graph(args.posegraph) if args.posegraph else []
+        config = MemoryConfig.preset(args.preset, feature_dim=args.feature_dim)
+        stats = replay(
+            log,
+            [args.preset],
+            configs=[config],
+            frames=frames,
+            pose_graph=updates,
+            selector=KeyframeSelector(args.kf_trans, args.kf_rot_deg),
+            progress=not args.no_progress,
+        )[0]
+    except (LogFormatError, MemoryConfigError, ValueError) as exc:
+        print(f"dream-bt replay: {exc}", file=sys.stderr)
+        return 2
+    result = {"log": str(args.log_dir), **stats.summary(series=True), "rss_mb": process_rss()}
+    result["config"] = config.to_dict()
+    s = result
+    print(
+        f"{args.preset}: {s['frames']} frames, update {s['update_ms']['median']:.1f} ms median "
+        f"({s['update_ms']['p95']:.1f} p95, {s['update_ms']['max']:.1f} max), footprint "
+        f"{s['footprint_mb']['final']:.1f} MB (peak {s['footprint_mb']['peak']:.1f}), {s['voxels']} voxels, "
+        f"{s['observations']} observations, {s['keyframes']} keyframes, RSS {s['rss_mb']['final']:.0f} MB"
+    )
+    for upd in stats.updates:
+        print(f"  pose-graph update after frame {upd['after_frame']}: {upd['branch']} ({upd['ms']:.0f} ms)")
+    if args.json is not None:
+        _write_json(args.json, result)
+    if args.snapshot is not None:
+        stats.memory.save(args.snapshot)
+    return 0
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    tmp.write_text(json.dumps(data, indent=1))
+    os.replace(tmp, path)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """`python -m memory.replay ...` (the same as `dream-bt replay ...`)."""
+    parser = argparse.ArgumentParser(prog="dream-bt replay", description=__doc__.splitlines()[0])
+    add_replay_arguments(parser)
+    return run_replay(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

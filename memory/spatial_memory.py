@@ -1,0 +1,403 @@
+"""`SpatialMemory`: the dynamic spatio-semantic voxel memory with RMP, the one object the other rooms use.
+
+Adding a frame (DREAM Sec. III-A): the depth is back-projected with the camera pose (every `depth_stride`-th
+pixel, up to `max_depth`), each point takes the feature of its patch, and the points are merged into voxels. Before
+the merge, every existing voxel that Eq. (1)-(2) puts between the camera and the observed surface (on the full
+depth image) is removed, except those the same frame re-observes. The frame is then stored in the observation
+store, and a pose-graph update goes through RMP (`apply_pose_graph_update`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from memory.config import MemoryConfig
+from memory.features import FeatureMap, patch_index
+from memory.geometry import backproject, check_intrinsics, orthonormalize_pose
+from memory.maps2d import GridMaps, Maps2D
+from memory.observations import Observation, ObservationStore, encode_color, encode_depth_mm
+from memory.rmp import RmpBranch, RmpDecision, decide
+from memory.voxel_map import FrameVoxels, VoxelMap, aggregate_frame
+
+
+@dataclass
+class AddResult:
+    """What `add_frame` did: the observation id, points used, voxels removed, and voxels after the update."""
+
+    obs_id: int
+    n_points: int
+    n_removed: int
+    n_voxels: int
+
+
+@dataclass
+class RmpReport:
+    """What `apply_pose_graph_update` did: the decision, keyframes reintegrated, and the time it took."""
+
+    decision: RmpDecision
+    n_reintegrated: int
+    seconds: float
+
+    @property
+    def branch(self) -> RmpBranch:
+        """The RMP branch taken."""
+        return self.decision.branch
+
+
+@dataclass
+class VoxelHits:
+    """The best voxels for a query feature, best first.
+
+    Attributes:
+        slots: voxel slot ids (valid until the memory changes).
+        scores: inner products with the query.
+        positions: (k, 3) voxel positions.
+        image_ids: the latest stored image that saw each voxel (-1: none left).
+    """
+
+    slots: np.ndarray
+    scores: np.ndarray
+    positions: np.ndarray
+    image_ids: np.ndarray
+
+
+@dataclass
+class ObservationImage:
+    """A stored observation decoded: colour (RGB, None if dropped), depth (metres, full size), K and pose."""
+
+    obs_id: int
+    timestamp: float
+    color: np.ndarray | None
+    depth: np.ndarray | None
+    intrinsics: np.ndarray
+    pose: np.ndarray
+    is_keyframe: bool
+
+
+class SpatialMemory:
+    """The voxel memory, the observation store and RMP behind one interface.
+
+    Args:
+        config: the configuration (default: the DREAM preset).
+    """
+
+    def __init__(self, config: MemoryConfig | None = None) -> None:
+        self.config = config or MemoryConfig()
+        self.voxels = VoxelMap(self.config.voxel_size, self.config.feature_dim, self.config.feature_dtype)
+        self.observations = ObservationStore(self.config)
+        self._maps = Maps2D(self.config)
+        self._next_id = 0
+        self.last_time = 0.0
+
+    # ------------------------------------------------------------------ adding
+    def add_frame(
+        self,
+        color: np.ndarray,
+        depth: np.ndarray,
+        intrinsics: np.ndarray,
+        pose: np.ndarray,
+        timestamp: float,
+        features: FeatureMap | None = None,
+        is_keyframe: bool = False,
+        obs_id: int | None = None,
+    ) -> AddResult:
+        """Integrate one RGB-D frame and store it.
+
+        Args:
+            color: (H, W, 3) uint8 RGB.
+            depth: (H, W) depth in metres (0 or NaN: no measurement).
+            intrinsics: 3x3 K.
+            pose: 4x4 camera-to-world (OpenCV axes); re-orthonormalised.
+            timestamp: capture time in seconds.
+            features: per-patch features of `color` (None: geometry only, zero features).
+            is_keyframe: whether SLAM made this frame a pose-graph node.
+            obs_id: the image id (default: one more than the last); must grow.
+
+        Raises:
+            ValueError: for inconsistent shapes, a bad pose or intrinsics, or a feature length other than
+                `config.feature_dim`.
+        """
+        cfg = self.config
+        color, depth_mm, k, pose = self._check_frame(color, depth, intrinsics, pose, features)
+        oid = self._next_id if obs_id is None else int(obs_id)
+        stride = cfg.depth_stride
+        depth_full = depth_mm.astype(np.float32) * np.float32(0.001)
+        frame = self._aggregate(depth_full, k, pose, stride, features, depth_full.shape, stride)
+        removed = self.voxels.removal_slots(depth_full, k, pose, cfg.max_depth, cfg.removal_epsilon, frame.keys)
+        self.voxels.remove_slots(removed)
+        self.voxels.merge(frame, oid, is_keyframe, timestamp)
+        feats = None
+        if features is not None:
+            src = torch.from_numpy(np.ascontiguousarray(features.features))
+            feats = src.to(torch.float16 if cfg.feature_dtype == "float16" else torch.float32).numpy()
+            if feats is features.features:
+                feats = feats.copy()
+        obs = Observation(
+            obs_id=oid,
+            timestamp=float(timestamp),
+            pose=pose,
+            optimised_pose=pose.copy(),
+            intrinsics=k,
+            is_keyframe=bool(is_keyframe),
+            image_shape=(int(depth.shape[0]), int(depth.shape[1])),
+            depth_stride=stride,
+            color_jpeg=encode_color(color, cfg.jpeg_quality),
+            depth_png=encode_depth_mm(np.ascontiguousarray(depth_mm[::stride, ::stride])),
+            features=feats,
+        )
+        self.observations.add(obs)
+        self.observations.take_pruned()
+        self._next_id = oid + 1
+        self.last_time = max(self.last_time, float(timestamp))
+        return AddResult(oid, int(frame.counts.sum()), int(removed.size), len(self.voxels))
+
+    def _check_frame(
+        self,
+        color: np.ndarray,
+        depth: np.ndarray,
+        intrinsics: np.ndarray,
+        pose: np.ndarray,
+        features: FeatureMap | None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        depth = np.asarray(depth)
+        color = np.asarray(color)
+        if depth.ndim != 2:
+            raise ValueError(f"depth must be an (H, W) image in metres; got shape {depth.shape}")
+        if color.shape != (*depth.shape, 3) or color.dtype != np.uint8:
+            raise ValueError(
+                f"colour must be an (H, W, 3) uint8 RGB image the size of the depth {depth.shape}; "
+                f"got {color.shape} {color.dtype}"
+            )
+        k = np.asarray(intrinsics, dtype=np.float64)
+        check_intrinsics(k)
+        pose = np.asarray(pose, dtype=np.float64)
+        if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
+            raise ValueError(f"pose must be a finite 4x4 camera-to-world matrix; got shape {pose.shape}")
+        if features is not None and features.dim != self.config.feature_dim:
+            raise ValueError(
+                f"features have length {features.dim}; expected config.feature_dim = {self.config.feature_dim}"
+            )
+        d = np.nan_to_num(depth.astype(np.float32), nan=0.0, posinf=0.0, neginf=0.0)
+        depth_mm = np.clip(np.rint(d * 1000.0), 0, 65535).astype(np.uint16)
+        return color, depth_mm, k, orthonormalize_pose(pose)
+
+    def _aggregate(
+        self,
+        depth: np.ndarray,
+        k: np.ndarray,
+        pose: np.ndarray,
+        stride: int,
+        features: FeatureMap | np.ndarray | None,
+        image_shape: tuple[int, int],
+        patch_stride: int,
+    ) -> FrameVoxels:
+        """Back-project a depth image at `stride` and reduce it to voxels.
+
+        `patch_stride` is the stride of the used pixels in the full image of `image_shape` that the feature patches
+        tile (equal to `stride` for a full-size depth; the storage stride for a stored, already strided one).
+        """
+        points, valid = backproject(depth, k, pose, stride, self.config.max_depth)
+        if features is None:
+            return aggregate_frame(points, None, None, self.config.voxel_size)
+        grid = features.features if isinstance(features, FeatureMap) else features
+        pidx = patch_index(image_shape, grid.shape[:2], patch_stride).reshape(-1)[valid]
+        flat = grid.reshape(-1, grid.shape[2])
+        if not (flat.dtype == np.float32 and flat.flags["C_CONTIGUOUS"]):  # stored float16: convert in scratch space
+            patch_feats = self.voxels.workspace.get("patches", flat.shape[0])
+            torch.from_numpy(patch_feats).copy_(torch.from_numpy(np.ascontiguousarray(flat)))
+            flat = patch_feats
+        return aggregate_frame(points, pidx, flat, self.config.voxel_size)
+
+    def _aggregate_stored(self, obs: Observation, pose: np.ndarray) -> FrameVoxels | None:
+        depth = obs.decode_depth_strided()
+        if depth is None:
+            return None
+        return self._aggregate(
+            depth, obs.strided_intrinsics(), pose, 1, obs.features, obs.image_shape, obs.depth_stride
+        )
+
+    # ------------------------------------------------------------------ RMP
+    def apply_pose_graph_update(self, poses: Mapping[int, np.ndarray]) -> RmpReport:
+        """Take a pose-graph update through RMP.
+
+        Every named observation records its optimised pose. Then, by the RMP decision (see `memory.rmp`): global
+        reintegration resets the voxels and reintegrates all stored keyframes in order with their optimised poses
+        (with removal, Eq. (1)-(2), on their stored depth); regional and local refreshes take each moved keyframe
+        of their window out with its old pose and back in with its optimised pose. Reintegrated keyframes take the
+        optimised pose as their new integration pose. Names of observations that are not stored keyframes are
+        ignored.
+
+        Args:
+            poses: observation id → optimised 4x4 camera-to-world pose.
+        """
+        start = time.perf_counter()
+        optimised: dict[int, np.ndarray] = {}
+        for oid, pose in poses.items():
+            obs = self.observations.get(int(oid))
+            if obs is None or not obs.is_keyframe:
+                continue
+            p = orthonormalize_pose(np.asarray(pose, dtype=np.float64))
+            optimised[obs.obs_id] = p
+            obs.optimised_pose = p.copy()
+        keyframes = self.observations.keyframes()
+        decision = decide([o.obs_id for o in keyframes], {o.obs_id: o.pose for o in keyframes}, optimised, self.config)
+        n = 0
+        if decision.branch == RmpBranch.GLOBAL:
+            self.voxels.clear()
+            cfg = self.config
+            for obs in keyframes:
+                pose = obs.optimised_pose
+                frame = self._aggregate_stored(obs, pose)
+                if frame is None:
+                    continue
+                depth = obs.decode_depth_strided()
+                assert depth is not None
+                removed = self.voxels.removal_slots(
+                    depth, obs.strided_intrinsics(), pose, cfg.max_depth, cfg.removal_epsilon, frame.keys
+                )
+                self.voxels.remove_slots(removed)
+                self.voxels.merge(frame, obs.obs_id, True, obs.timestamp)
+                self.observations.set_pose(obs.obs_id, pose)
+                n += 1
+        elif decision.branch in (RmpBranch.REGIONAL, RmpBranch.LOCAL):
+            for oid in decision.refresh:
+                obs = self.observations.get(oid)
+                assert obs is not None
+                old = self._aggregate_stored(obs, obs.pose)
+                if old is None:
+                    continue
+                self.voxels.unmerge(old)
+                new = self._aggregate_stored(obs, obs.optimised_pose)
+                assert new is not None
+                self.voxels.merge(new, obs.obs_id, True, obs.timestamp)
+                self.observations.set_pose(obs.obs_id, obs.optimised_pose)
+                n += 1
+        return RmpReport(decision, n, time.perf_counter() - start)
+
+    # ------------------------------------------------------------------ queries
+    def __len__(self) -> int:
+        return len(self.voxels)
+
+    def best_voxels(self, query: np.ndarray, k: int = 10) -> VoxelHits:
+        """The `k` voxels whose feature has the highest inner product with `query` (e.g. a text embedding).
+
+        Raises:
+            ValueError: if the query length is not `config.feature_dim`.
+        """
+        q = np.asarray(query, dtype=np.float32).reshape(-1)
+        if q.size != self.config.feature_dim:
+            raise ValueError(f"query has length {q.size}; expected config.feature_dim = {self.config.feature_dim}")
+        slots = self.voxels.slots
+        if slots.size == 0:
+            empty = np.zeros(0, np.int64)
+            return VoxelHits(empty, np.zeros(0, np.float32), np.zeros((0, 3), np.float32), empty)
+        scores = self.voxels.scores(q, slots)
+        k = min(int(k), slots.size)
+        top = np.argpartition(-scores, k - 1)[:k]
+        top = top[np.argsort(-scores[top], kind="stable")]
+        best = slots[top]
+        return VoxelHits(best, scores[top], self.voxels.positions(best), self.latest_image_ids(best))
+
+    def latest_image_ids(self, slots: np.ndarray) -> np.ndarray:
+        """For each voxel slot, the newest stored observation with colour that saw it (-1: none left).
+
+        That is the last image that saw the voxel if its colour is still stored, else the last keyframe that saw
+        it (keyframes keep their images) if it is still stored.
+        """
+        last = self.voxels.image_ids(slots)
+        kf = self.voxels.keyframe_image_ids(slots)
+        out = np.full(last.size, -1, np.int64)
+        for i, (a, b) in enumerate(zip(last.tolist(), kf.tolist(), strict=True)):
+            for cand in (a, b):
+                obs = self.observations.get(cand) if cand >= 0 else None
+                if obs is not None and obs.color_jpeg is not None:
+                    out[i] = cand
+                    break
+        return out
+
+    def get_image(self, obs_id: int) -> ObservationImage:
+        """A stored observation, decoded (colour None if it was dropped; depth at full size, nearest pixel).
+
+        Raises:
+            KeyError: if the observation is not (or no longer) stored.
+        """
+        obs = self.observations.get(obs_id)
+        if obs is None:
+            raise KeyError(f"observation {obs_id} is not stored (never added, or pruned)")
+        return ObservationImage(
+            obs.obs_id,
+            obs.timestamp,
+            obs.decode_color(),
+            obs.decode_depth(),
+            obs.intrinsics.copy(),
+            obs.optimised_pose.copy(),
+            obs.is_keyframe,
+        )
+
+    def points_in_box(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(slots, positions) of the voxels whose position lies in the axis-aligned box [lo, hi]."""
+        slots = self.voxels.slots
+        pos = self.voxels.positions(slots)
+        inside = np.all((pos >= np.asarray(lo, np.float32)) & (pos <= np.asarray(hi, np.float32)), axis=1)
+        return slots[inside], pos[inside]
+
+    def points_near(self, centre: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+        """(slots, positions) of the voxels within `radius` metres of `centre`."""
+        slots = self.voxels.slots
+        pos = self.voxels.positions(slots)
+        near = np.sum((pos - np.asarray(centre, np.float32)) ** 2, axis=1) <= radius * radius
+        return slots[near], pos[near]
+
+    def last_seen(self, slots: np.ndarray | None = None) -> np.ndarray:
+        """Latest observation time of each voxel of `slots` (default: all voxels, in key order)."""
+        return self.voxels.times(slots)
+
+    def grid_maps(self, cell_size: float | None = None) -> GridMaps:
+        """Obstacle / navigable / frontier grids of the current memory (cached until the memory changes)."""
+        return self._maps.grids(self.voxels, cell_size)
+
+    def recency_map(self, now: float | None = None, cell_size: float | None = None) -> np.ndarray:
+        """V_T = σ(β_T (T* − μ_T)) per cell, T*[x, y] = max_z (now − t); NaN where nothing was seen."""
+        return self._maps.recency(self.voxels, self.last_time if now is None else now, cell_size)
+
+    def semantic_map(self, query: np.ndarray, cell_size: float | None = None) -> np.ndarray:
+        """V_S = σ(β_S (S* − μ_S)) per cell, S*[x, y] = max_z f_q · f; NaN where nothing was seen."""
+        return self._maps.semantic(self.voxels, np.asarray(query, np.float32), cell_size)
+
+    # ------------------------------------------------------------------ footprint and snapshots
+    def footprint_bytes(self) -> int:
+        """The memory's own bytes: voxel arrays, stored compressed images, kept features, records."""
+        return self.voxels.nbytes() + self.observations.nbytes()
+
+    def footprint(self) -> dict[str, int]:
+        """Footprint by part, in bytes."""
+        obs = list(self.observations)
+        return {
+            "voxels": self.voxels.nbytes(),
+            "images": sum(len(o.color_jpeg or b"") + len(o.depth_png or b"") for o in obs),
+            "features": sum(o.features.nbytes for o in obs if o.features is not None),
+            "total": self.footprint_bytes(),
+        }
+
+    def save(self, path: str | Path) -> None:
+        """Write a snapshot of the whole memory to one file, atomically (see `memory.snapshot`)."""
+        from memory.snapshot import save_snapshot
+
+        save_snapshot(self, Path(path))
+
+    @classmethod
+    def load(cls, path: str | Path) -> SpatialMemory:
+        """Read a snapshot written by `save`.
+
+        Raises:
+            SnapshotError: if the file is missing, truncated or not a memory snapshot.
+        """
+        from memory.snapshot import load_snapshot
+
+        return load_snapshot(Path(path))
