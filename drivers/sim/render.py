@@ -40,6 +40,7 @@ class RenderResult:
         ray_dirs: float32 (H, W, 3) world-frame unit ray directions.
         points: float32 (H, W, 3) world-frame hit points (undefined where missed).
         color: uint8 (H, W, 3) shaded colour.
+        cos_view: float32 (H, W) |cosine| of the angle between each ray and the surface normal.
     """
 
     depth: NDArray[np.float32]
@@ -48,6 +49,7 @@ class RenderResult:
     ray_dirs: NDArray[np.float32]
     points: NDArray[np.float32]
     color: NDArray[np.uint8]
+    cos_view: NDArray[np.float32]
 
 
 class Renderer:
@@ -58,6 +60,7 @@ class Renderer:
         self._built_version = -1
         self._scene: o3d.t.geometry.RaycastingScene | None = None
         self._tri_instance = np.zeros(0, dtype=np.int32)
+        self._tri_instance_ext = np.zeros(1, dtype=np.int32)
         n_ids = max(world.instances) + 1
         self._albedo = np.zeros((n_ids + 1, 3), dtype=np.float32)
         for inst in world.instances.values():
@@ -69,6 +72,7 @@ class Renderer:
         self._tex_gain[FLOOR_ID] = 0.06
         self._static_mesh, self._static_inst = self._build_static()
         self._ray_cache: dict[tuple[int, int, float, float, float, float], NDArray[np.float32]] = {}
+        self._inv_norm_cache: dict[tuple[int, int, float, float, float, float], NDArray[np.float32]] = {}
 
     def _build_static(self) -> tuple[Mesh, NDArray[np.int32]]:
         w = self.world
@@ -105,6 +109,7 @@ class Renderer:
         scene.add_triangles(mesh)
         self._scene = scene
         self._tri_instance = np.concatenate(ids)
+        self._tri_instance_ext = np.concatenate([self._tri_instance, np.zeros(1, dtype=np.int32)])
         self._built_version = version
         return scene
 
@@ -115,6 +120,7 @@ class Renderer:
             u, v = np.meshgrid(np.arange(intr.width) + 0.5, np.arange(intr.height) + 0.5)
             d = np.stack([(u - intr.cx) / intr.fx, (v - intr.cy) / intr.fy, np.ones_like(u)], axis=-1)
             self._ray_cache[key] = d.astype(np.float32)  # z component 1: t along these rays is z-depth
+            self._inv_norm_cache[key] = (1.0 / np.linalg.norm(d, axis=-1)).astype(np.float32)
         return self._ray_cache[key]
 
     def cast(
@@ -122,19 +128,19 @@ class Renderer:
     ) -> dict[str, Any]:
         """Cast the camera's rays; returns t_hit (z-depth, inf on miss), instance ids, normals and directions."""
         scene = self._ensure_scene(layout)
-        d_cam = self._camera_rays(intr)
-        R = T_world_camera[:3, :3].astype(np.float32)
+        self._camera_rays(intr)  # fills the per-pixel norm cache
         o = T_world_camera[:3, 3].astype(np.float32)
-        d_world = d_cam @ R.T
-        rays = np.empty((intr.height, intr.width, 6), dtype=np.float32)
-        rays[..., :3] = o
-        rays[..., 3:] = d_world
-        ans = scene.cast_rays(_tensor(rays))
+        # Open3D builds the pinhole rays in C++ (directions with unit z in the camera: t_hit is z-depth).
+        extrinsic = np.linalg.inv(T_world_camera)
+        rays_t = o3d.t.geometry.RaycastingScene.create_rays_pinhole(
+            _tensor(intr.K), _tensor(extrinsic), intr.width, intr.height
+        )
+        ans = scene.cast_rays(rays_t)
+        d_world = rays_t.numpy()[..., 3:]
         t_hit = ans["t_hit"].numpy()
         prim = ans["primitive_ids"].numpy()
-        hit = np.isfinite(t_hit)
-        inst = np.zeros(t_hit.shape, dtype=np.int32)
-        inst[hit] = self._tri_instance[prim[hit]]
+        # primitive ids of misses are INVALID_ID (2**32 - 1): map them to instance 0 through one extra slot
+        inst = self._tri_instance_ext[np.minimum(prim, np.uint32(len(self._tri_instance_ext) - 1))]
         return {
             "t_hit": t_hit,
             "instance": inst,
@@ -159,29 +165,31 @@ class Renderer:
         n = c["normals"]
         d = c["dirs"]
         hit = np.isfinite(t_hit)
-        depth = t_hit.astype(np.float32)
-        dn = np.linalg.norm(d, axis=-1, keepdims=True)
-        u = d / dn
-        cos_v = np.einsum("hwc,hwc->hw", n, u)
-        flip = np.where(cos_v > 0, -1.0, 1.0).astype(np.float32)
-        n = n * flip[..., None]
-        cos_v = np.abs(cos_v)
-        t_safe = np.where(hit, t_hit, 0.0).astype(np.float32)
+        depth = t_hit.astype(np.float32, copy=False)
+        inv_norm = self._inv_norm_cache[(intr.width, intr.height, intr.fx, intr.fy, intr.cx, intr.cy)]
+        cos_s = np.einsum("hwc,hwc->hw", n, d) * inv_norm  # signed cosine between normal and ray
+        flip = np.where(cos_s > 0, np.float32(-1.0), np.float32(1.0))
+        n *= flip[..., None]  # normals face the camera
+        cos_v = np.abs(cos_s)
+        t_safe = np.where(hit, t_hit, np.float32(0.0))
         points = c["origin"] + d * t_safe[..., None]
-        # Texture: a blocky brightness pattern fixed to world coordinates (5 cm cells), hashed per instance.
-        # (the point is pushed 1 mm into the surface so that faces lying on a cell boundary do not flicker)
-        cell = np.floor((points - 0.001 * n) * 20.0).astype(np.int32).view(np.uint32)
+        # Texture: a blocky brightness pattern fixed to world coordinates (5 cm cells), hashed per instance; the
+        # cells are offset by a quarter so that faces at round heights do not lie on a cell boundary.
+        cell = np.floor(points * np.float32(20.0) + np.float32(0.25)).astype(np.int32).view(np.uint32)
         h = cell[..., 0] * np.uint32(73856093) ^ cell[..., 1] * np.uint32(19349663)
         h ^= cell[..., 2] * np.uint32(83492791) ^ inst.view(np.uint32) * np.uint32(1640531527)
         h ^= h >> np.uint32(13)
         h *= np.uint32(1274126177)
         h ^= h >> np.uint32(16)
-        tex = ((h & np.uint32(1023)).astype(np.float32) / 1023.0 - 0.5) * self._tex_gain[inst] * 2.0
-        light = 0.35 + 0.45 * cos_v + 0.25 * np.clip(n[..., 2], 0.0, 1.0) + tex
-        rgb = self._albedo[inst] * light[..., None]
-        rgb[~hit] = self._sky
-        color = (np.clip(rgb, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
-        return RenderResult(depth, inst, n.astype(np.float32), u.astype(np.float32), points.astype(np.float32), color)
+        tex = ((h & np.uint32(1023)).astype(np.float32) * np.float32(2.0 / 1023.0) - np.float32(1.0)) * self._tex_gain[
+            inst
+        ]
+        light = np.float32(0.35) + np.float32(0.45) * cos_v + np.float32(0.25) * np.clip(n[..., 2], 0.0, 1.0) + tex
+        rgb = self._albedo[inst] * (light * np.float32(255.0))[..., None]
+        rgb[~hit] = self._sky * 255.0
+        color = np.clip(rgb, 0.0, 255.0).astype(np.uint8)
+        u = d * inv_norm[..., None]
+        return RenderResult(depth, inst, n, u, points, color, cos_v)
 
     def visible(
         self,

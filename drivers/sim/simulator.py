@@ -537,9 +537,8 @@ class Simulator:
             raise SensorDropout("camera", f"frame {frame_id} is not kept any more")
         T_wc = cap.T_world_base @ cap.T_base_camera
         r = self.renderer.render(T_wc, self.intrinsics, cap.layout)
-        cos_v = np.abs(np.einsum("hwc,hwc->hw", r.normals, r.ray_dirs))
         rng = np.random.default_rng(_seed(self.scene.name, self.seed, "depth", frame_id))
-        depth = apply_depth_noise(r.depth, r.instance, cos_v, self._specular_ids, rng, self.cfg.depth)
+        depth = apply_depth_noise(r.depth, r.instance, r.cos_view, self._specular_ids, rng, self.cfg.depth)
         self._rendered[frame_id] = (r, depth)
         while len(self._rendered) > 3:
             self._rendered.popitem(last=False)

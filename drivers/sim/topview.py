@@ -43,7 +43,7 @@ def draw_top_view(
         base_pose: (x, y, yaw) of the robot to draw instead of the start pose.
     """
     w_m, h_m = scene.size
-    W = int(w_m * px_per_m) + 2 * MARGIN_PX
+    W = int(w_m * px_per_m) + 2 * MARGIN_PX + 110  # room on the right for labels
     H = int(h_m * px_per_m) + 2 * MARGIN_PX
     small, label, title = _font(11), _font(12), _font(16)
     heading = f"{scene.name}: {scene.description}  ({w_m:g} x {h_m:g} m, grid 1 m)"

@@ -25,6 +25,12 @@ furniture:
   - {name: counter_back, type: counter, size: [2, 0.6, 0.9], pose: [6.3, 13.64, 0]}
   - {name: shelf_back, type: shelf, size: [0.9, 0.35, 1.5], pose: [11.77, 12, -90], levels: [0.05, 0.45, 0.85, 1.25]}
   - {name: shelf_right, type: shelf, size: [0.9, 0.35, 1.5], pose: [11.77, 5, -90], levels: [0.05, 0.45, 0.85, 1.25]}
+  - {name: table_f, type: table, size: [1.6, 0.8, 0.75], pose: [5.2, 1.9, 0]}
+  - {name: counter_right, type: counter, size: [2, 0.6, 0.9], pose: [11.64, 8.9, 90]}
+  - {name: shelf_back2, type: shelf, size: [0.9, 0.35, 1.5], pose: [0.23, 12, 90], levels: [0.05, 0.45, 0.85, 1.25]}
+  - {name: table_g, type: table, size: [1.2, 0.7, 0.75], pose: [7, 12, 0]}
+  - {name: counter_side, type: counter, size: [1.6, 0.6, 0.9], pose: [1.9, 0.36, 0]}
+  - {name: shelf_low, type: shelf, size: [0.9, 0.35, 1.5], pose: [11.77, 2, -90], levels: [0.05, 0.45, 0.85, 1.25]}
   - {name: chair_1, type: chair, size: [0.45, 0.45, 0.9], pose: [0.85, 6.1, -90]}
   - {name: chair_2, type: chair, size: [0.45, 0.45, 0.9], pose: [0.85, 6.9, -90]}
   - {name: chair_3, type: chair, size: [0.45, 0.45, 0.9], pose: [2.15, 6.5, 90]}
