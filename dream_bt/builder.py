@@ -104,11 +104,11 @@ class _Builder:
         cls = node_type.cls
         node: BTNode
         if node_type.category == "Control":
-            node = cls(name=name, children=children)  # type: ignore[call-arg]
+            node = cls(name=name, children=children)
         elif node_type.category == "Decorator":
-            node = cls(name=name, child=children[0])  # type: ignore[call-arg]
+            node = cls(name=name, child=children[0])
         else:
-            node = cls(name=name)  # type: ignore[call-arg]
+            node = cls(name=name)
         self._bind(node, spec, scope, path)
         self._setup_ports(node, spec, scope)
         return node

@@ -76,7 +76,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 # ----------------------------------------------------------------------------------------------- show
 def cmd_show(args: argparse.Namespace) -> int:
     """Print or draw a tree."""
-    from dream_bt.display import DisplayError, TreeView, render
+    from dream_bt.display import DisplayError, TreeView, combined_dot, render, top_level_views
     from dream_bt.validate import validate_library
 
     library = _load(args.tree, args.nodes, args.with_trees)
@@ -84,10 +84,15 @@ def cmd_show(args: argparse.Namespace) -> int:
     errors = validate_library(library, registry)
     if errors:
         raise TreeValidationError(errors)
-    view = TreeView(library, registry, args.tree_id, expand_subtrees=not args.collapse_subtrees)
+    expand = not args.collapse_subtrees
+    if args.tree_id is None and library.main_tree is None and len(library.trees) > 1:
+        views = top_level_views(library, registry, expand)  # no main tree: show every top-level tree
+    else:
+        views = [TreeView(library, registry, args.tree_id, expand_subtrees=expand)]
+    graph = views[0].dot() if len(views) == 1 else combined_dot(views)
     fmt = args.format
     if fmt == "text":
-        text = view.text(show_ports=not args.no_ports)
+        text = "\n\n".join(view.text(show_ports=not args.no_ports) for view in views)
         if args.output:
             args.output.write_text(text + "\n", encoding="utf-8")
         else:
@@ -95,11 +100,11 @@ def cmd_show(args: argparse.Namespace) -> int:
         return EXIT_OK
     if args.output is None:
         if fmt == "dot":
-            print(view.dot().to_string())
+            print(graph.to_string())
             return EXIT_OK
         return _fail(f"dream-bt show: --format {fmt} writes a file; give it with -o FILE.{fmt}")
     try:
-        render(view.dot(), args.output, fmt)
+        render(graph, args.output, fmt)
     except DisplayError as exc:
         return _fail(f"dream-bt show: {exc}")
     print(f"wrote {args.output}")
@@ -158,7 +163,11 @@ def cmd_tick(args: argparse.Namespace) -> int:
         return _fail(f"dream-bt tick: --ticks must be at least 1, not {args.ticks}")
     rules = load_mock_rules(args.mock) if args.mock else None
     records = tick_trace(
-        args.tree, ticks=args.ticks, tree_id=args.tree_id, mock=rules, period_ms=args.period_ms,
+        args.tree,
+        ticks=args.ticks,
+        tree_id=args.tree_id,
+        mock=rules,
+        period_ms=args.period_ms,
         palettes=args.nodes,
     )
     if args.json:
@@ -195,6 +204,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     registry = _registry_for(library)
     if args.mock:
         library = apply_mock_rules(library, load_mock_rules(args.mock))
+        args.backend = "none"  # scripted leaves drive no robot
+    elif args.backend == "ros2":
+        return _fail(
+            "dream-bt run: the ROS 2 backend is not in this version; it comes with the ROS 2 drivers "
+            "(ROADMAP.md: ROS 2 backend). Use --backend sim.",
+            EXIT_FAILURE,
+        )
     simulated = args.backend in ("sim", "none")
     context = TreeContext(clock=default_clock(simulated))
     try:
@@ -204,8 +220,18 @@ def cmd_run(args: argparse.Namespace) -> int:
     run_dir = args.run_dir or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}-{_slug(task.pick)}"
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "task.json").write_text(
-        json.dumps({"instruction": task.instruction, "pick": task.pick, "place": task.place,
-                    "relation": task.relation, "tree": str(args.tree), "backend": args.backend}, indent=2) + "\n",
+        json.dumps(
+            {
+                "instruction": task.instruction,
+                "pick": task.pick,
+                "place": task.place,
+                "relation": task.relation,
+                "tree": str(args.tree),
+                "backend": args.backend,
+            },
+            indent=2,
+        )
+        + "\n",
         encoding="utf-8",
     )
     _draw_quietly(library, registry, run_dir / "tree.svg")
@@ -216,9 +242,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         env.set(key, value)
     log = EventLog(run_dir / "events.jsonl")
     live = None if args.quiet else LiveView(registry)
-    runner = Runner(tree, rate_hz=args.rate, max_time_s=args.max_time, event_log=log, live=live)
-    print(f"dream-bt: {task.pick!r} -> {task.place!r}; tree {tree.tree_id} from {args.tree}; logs in {run_dir}",
-          file=sys.stderr)
+    runner = Runner(tree, rate_hz=args.rate, max_time_s=args.max_time, event_log=log, live=live, realtime=args.realtime)
+    print(
+        f"dream-bt: {task.pick!r} -> {task.place!r}; tree {tree.tree_id} from {args.tree}; logs in {run_dir}",
+        file=sys.stderr,
+    )
     result = runner.run()
     write_result(result, run_dir)
     print_result(result)
@@ -232,7 +260,7 @@ def _missing_message(exc: MissingImplementationError, args: argparse.Namespace) 
         f"dream-bt run: the tree {args.tree} validates, but its skill leaves ({ids}) have no behaviour in this "
         "version: they come with the hybrid localizer and the navigation and manipulation skills (see "
         "ROADMAP.md). Until then, exercise the tree's logic with scripted leaves: "
-        f"dream-bt tick {args.tree} --mock RULES, or dream-bt run \"...\" --mock RULES "
+        f'dream-bt tick {args.tree} --mock RULES, or dream-bt run "..." --mock RULES '
         "(README: Testing trees without a robot)."
     )
 
@@ -269,11 +297,29 @@ def _delegate(module: str, adder: str, runner: str, what: str) -> tuple[Callable
 
 
 _ROOM_COMMANDS = {
-    "scene": ("drivers.sim.cli", "add_scene_arguments", "run_scene", "the simulator's scene tools", "List, draw and capture the simulator's scenes."),
-    "replay": ("memory.replay", "add_replay_arguments", "run_replay", "log-and-replay", "Replay an RGB-D log into an empty memory and measure it."),
+    "scene": (
+        "drivers.sim.cli",
+        "add_scene_arguments",
+        "run_scene",
+        "the simulator's scene tools",
+        "List, draw and capture the simulator's scenes.",
+    ),
+    "replay": (
+        "memory.replay",
+        "add_replay_arguments",
+        "run_replay",
+        "log-and-replay",
+        "Replay an RGB-D log into an empty memory and measure it.",
+    ),
 }
 _BENCH_COMMANDS = {
-    "memory": ("memory.bench", "add_bench_memory_arguments", "run_bench_memory", "the memory benchmark", "Both memory presets on one log (Table II)."),
+    "memory": (
+        "memory.bench",
+        "add_bench_memory_arguments",
+        "run_bench_memory",
+        "the memory benchmark",
+        "Both memory presets on one log (Table II).",
+    ),
 }
 
 
@@ -286,10 +332,23 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     def nodes_option(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--nodes", action="append", type=Path, default=[], metavar="PALETTE",
-                       help="a palette (TreeNodesModel XML or nodes_model YAML) describing unregistered nodes")
-        p.add_argument("--with", dest="with_trees", action="append", type=Path, default=[], metavar="FILE",
-                       help="another tree file whose trees this one calls (as if included)")
+        p.add_argument(
+            "--nodes",
+            action="append",
+            type=Path,
+            default=[],
+            metavar="PALETTE",
+            help="a palette (TreeNodesModel XML or nodes_model YAML) describing unregistered nodes",
+        )
+        p.add_argument(
+            "--with",
+            dest="with_trees",
+            action="append",
+            type=Path,
+            default=[],
+            metavar="FILE",
+            help="another tree file whose trees this one calls (as if included)",
+        )
 
     p = sub.add_parser("run", help="run a task from an instruction (the main job)")
     p.add_argument("instruction", help='what to do, e.g. "put the orange into the green bowl"')
@@ -303,6 +362,7 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     p.add_argument("--run-dir", type=Path, help="where the logs go (default: runs/<time>-<object>)")
     p.add_argument("--mock", type=Path, metavar="RULES", help="replace nodes by scripted leaves (no robot needed)")
     p.add_argument("--quiet", action="store_true", help="no live view")
+    p.add_argument("--realtime", action="store_true", help="pace simulated time to the wall clock")
     nodes_option(p)
     p.set_defaults(func=cmd_run)
 

@@ -52,17 +52,15 @@ class _Item:
 
 def _label(spec: NodeSpec) -> tuple[str, list[str]]:
     """The node's title and its 'port=value' lines."""
-    if spec.id == "SubTree":
-        title = f"SubTree {spec.attributes.get('ID', '?')}"
-    else:
-        title = spec.id
+    title = f"SubTree {spec.attributes.get('ID', '?')}" if spec.id == "SubTree" else spec.id
     name = spec.attributes.get("name")
     if name and name != spec.id:
         title += f' "{name}"'
     ports = [
         f"{k}={v}"
         for k, v in spec.attributes.items()
-        if (k not in SPECIAL_ATTRIBUTES or k.startswith("_") and k not in ("_uid", "_fullpath")) and k != "ID"
+        if (k not in SPECIAL_ATTRIBUTES or (k.startswith("_") and k not in ("_uid", "_fullpath")))
+        and k != "ID"
         and k != "name"
     ]
     return title, ports
@@ -197,7 +195,7 @@ class TreeView:
         target: pydot.Dot | pydot.Cluster = graph
         if cluster:
             target = pydot.Cluster(re.sub(r"\W", "_", view.tree_id), label=view.tree_id, style="dashed")
-            graph.add_subgraph(target)
+            graph.add_subgraph(target)  # type: ignore[arg-type]
         else:
             graph.set_graph_defaults(label=view.tree_id, labelloc="t")
 
@@ -214,6 +212,33 @@ class TreeView:
                 target.add_edge(pydot.Edge(_dot_id(item.path), _dot_id(child.path)))
 
         add(view.root)
+
+
+def top_level_views(library: TreeLibrary, registry: NodeRegistry, expand_subtrees: bool = True) -> list[TreeView]:
+    """Views of a library with no designated main tree: every tree that no other tree calls."""
+    called = {
+        node.attributes.get("ID")
+        for tree in library.trees.values()
+        if tree.root is not None
+        for node in tree.root.walk()
+        if node.id == "SubTree"
+    }
+    roots = [tree_id for tree_id in library.trees if tree_id not in called] or list(library.trees)
+    return [TreeView(library, registry, tree_id, expand_subtrees) for tree_id in roots]
+
+
+def combined_dot(views: list[TreeView]) -> pydot.Dot:
+    """Several trees in one drawing, each in a frame of its own."""
+    graph = pydot.Dot(graph_type="digraph", rankdir="TB", fontname="Helvetica")
+    graph.set_node_defaults(fontname="Helvetica", fontsize="11")
+    graph.set_edge_defaults(arrowhead="none")
+    drawn: set[str] = set()
+    for view in views:
+        for part in [view, *([] if view.expand else view.collapsed_views())]:
+            if part.tree_id not in drawn:
+                drawn.add(part.tree_id)
+                part._add_view(graph, part, None, cluster=True)
+    return graph
 
 
 def _subtree_name(spec: NodeSpec) -> str:

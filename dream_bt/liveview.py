@@ -51,8 +51,10 @@ class LiveView:
 
     def _line(self, node: BTNode, old: Status, new: Status) -> None:
         feedback = f"  -- {node.feedback_message}" if node.feedback_message and new == Status.RUNNING else ""
-        print(f"t={self._time:8.2f}s  {node.bt.path}: {status_name(old)} -> {status_name(new)}{feedback}",
-              file=self.stream)
+        print(
+            f"t={self._time:8.2f}s  {node.bt.path}: {status_name(old)} -> {status_name(new)}{feedback}",
+            file=self.stream,
+        )
 
     def update(self, tree: BuiltTree, robot_time: float, tick: int) -> None:
         """Called after every tick."""

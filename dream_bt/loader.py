@@ -129,7 +129,7 @@ def _resolve_include(current: Path, include: str, ros_pkg: str | None, location:
             from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
         except ImportError:
             raise TreeFileError(
-                f"<include ros_pkg=\"{ros_pkg}\"> needs ROS 2's ament index (install ros-jazzy-rclpy)", location
+                f'<include ros_pkg="{ros_pkg}"> needs ROS 2\'s ament index (install ros-jazzy-rclpy)', location
             ) from None
         try:
             base = Path(get_package_share_directory(ros_pkg))

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -77,6 +78,7 @@ class Runner:
         on_stop: called once when the run ends for any reason but success, after the tree is halted:
             stop the base and the arm here.
         live: a live terminal view, or ``None``.
+        realtime: with a simulated clock, still pace the ticks to the wall clock (to watch a simulated run).
     """
 
     def __init__(
@@ -89,6 +91,7 @@ class Runner:
         step: Callable[[float], None] | None = None,
         on_stop: Callable[[str], None] | None = None,
         live: LiveView | None = None,
+        realtime: bool = False,
     ) -> None:
         if rate_hz <= 0:
             raise ValueError(f"the tick rate must be positive, not {rate_hz} Hz")
@@ -99,6 +102,7 @@ class Runner:
         self.step = step
         self.on_stop = on_stop
         self.live = live
+        self.realtime = realtime
         self._stop_signal: str | None = None
         self.event_log.attach(tree)
         if live is not None:
@@ -117,10 +121,8 @@ class Runner:
         simulated = isinstance(clock, SimulatedClock)
         previous = {}
         for signum in (signal.SIGINT, signal.SIGTERM):
-            try:
+            with contextlib.suppress(ValueError):  # not the main thread: signals stay with the caller
                 previous[signum] = signal.signal(signum, self._handle_signal)
-            except ValueError:  # not the main thread: signals stay with the caller
-                pass
         wall_start = time.monotonic()
         ticks = 0
         result: RunResult | None = None
@@ -157,7 +159,7 @@ class Runner:
                 if simulated:
                     assert isinstance(clock, SimulatedClock)
                     clock.advance(self.period)
-                else:
+                if not simulated or self.realtime:
                     time.sleep(max(0.0, self.period - (time.monotonic() - tick_started)))
         finally:
             for signum, handler in previous.items():

@@ -66,7 +66,13 @@ def library_from_source(source: str | Path, palettes: list[Path] | None = None) 
 def record_tick(tree: BuiltTree, index: int, result: Any) -> TickRecord:
     """The record of a tick that returned ``result``."""
     root = "SKIPPED" if result == SKIPPED else status_name(result)
-    statuses = {node.name: status_name(node.status) for node in tree.nodes}
+    # Nodes are reported by name; a name used by several nodes (a subtree called twice) is reported by path.
+    counts: dict[str, int] = {}
+    for node in tree.nodes:
+        counts[node.name] = counts.get(node.name, 0) + 1
+    statuses = {
+        (node.name if counts[node.name] == 1 else node.bt.path): status_name(node.status) for node in tree.nodes
+    }
     blackboard = {key: json_value(value) for key, value in sorted(tree.blackboard().items())}
     return TickRecord(index, root, statuses, blackboard)
 

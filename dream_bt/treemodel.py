@@ -101,7 +101,7 @@ class TreeDocument:
     models: dict[str, NodeModel] = field(default_factory=dict)
     includes: list[IncludeSpec] = field(default_factory=list)
     main_tree: str | None = None
-    format_version: str | None = "4"
+    format_version: str | None = field(default="4", compare=False)
     path: Path | None = field(default=None, compare=False)
 
 

@@ -162,9 +162,9 @@ def _check_subtree_call(node: NodeSpec, library: TreeLibrary, err: Any) -> None:
     tree_id = node.attributes.get("ID", "")
     if tree_id not in library.trees:
         known = ", ".join(sorted(library.trees)) or "none"
-        err(f"<SubTree ID=\"{tree_id}\"> calls a tree that is not defined (defined trees: {known})")
+        err(f'<SubTree ID="{tree_id}"> calls a tree that is not defined (defined trees: {known})')
     if node.children:
-        err(f"<SubTree ID=\"{tree_id}\"> takes no child nodes; its tree is defined by <BehaviorTree ID=\"{tree_id}\">")
+        err(f'<SubTree ID="{tree_id}"> takes no child nodes; its tree is defined by <BehaviorTree ID="{tree_id}">')
     autoremap = node.attributes.get("_autoremap")
     if autoremap is not None and autoremap.strip().lower() not in ("true", "false", "1", "0"):
         err(f"_autoremap of <SubTree ID=\"{tree_id}\"> must be true or false, not '{autoremap}'")

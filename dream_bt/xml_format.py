@@ -75,8 +75,7 @@ def _parse_elements(text: str, path: Path | None) -> _Element:
         for key, value in attrib.items():
             if len(value) > MAX_ATTRIBUTE_CHARS:
                 raise fail(
-                    f"attribute '{key}' of <{tag}> is {len(value)} characters long; "
-                    f"the limit is {MAX_ATTRIBUTE_CHARS}",
+                    f"attribute '{key}' of <{tag}> is {len(value)} characters long; the limit is {MAX_ATTRIBUTE_CHARS}",
                     line,
                 )
         element = _Element(tag, dict(attrib), line)
@@ -102,7 +101,7 @@ def _parse_elements(text: str, path: Path | None) -> _Element:
         message = xml.parsers.expat.ErrorString(exc.code)
         raise fail(f"malformed XML: {message} (column {exc.offset + 1})", exc.lineno) from None
     if not roots:
-        raise fail("the file holds no XML element; expected <root BTCPP_format=\"4\">", 1)
+        raise fail('the file holds no XML element; expected <root BTCPP_format="4">', 1)
     return roots[0]
 
 
@@ -122,12 +121,12 @@ def read_xml(text: str, path: Path | None = None) -> TreeDocument:
         return SourceLocation(path, element.line)
 
     if root.tag != "root":
-        raise TreeFileError(f"the first element is <{root.tag}>; expected <root BTCPP_format=\"4\">", loc(root))
+        raise TreeFileError(f'the first element is <{root.tag}>; expected <root BTCPP_format="4">', loc(root))
     doc = TreeDocument(path=path)
     doc.format_version = root.attrib.get("BTCPP_format")
     if doc.format_version not in (None, "4"):
         raise TreeFileError(
-            f"BTCPP_format=\"{doc.format_version}\" is not supported; this loader reads version 4 "
+            f'BTCPP_format="{doc.format_version}" is not supported; this loader reads version 4 '
             "(convert older files with BehaviorTree.CPP's convert_v3_to_v4.py)",
             loc(root),
         )
@@ -150,7 +149,7 @@ def read_xml(text: str, path: Path | None = None) -> TreeDocument:
                 raise TreeFileError(f"tree '{tree_id}' is defined twice in this file", loc(element))
             if len(element.children) != 1:
                 raise TreeFileError(
-                    f"<BehaviorTree ID=\"{tree_id}\"> has {len(element.children)} child nodes; "
+                    f'<BehaviorTree ID="{tree_id}"> has {len(element.children)} child nodes; '
                     "it must have exactly one root node",
                     loc(element),
                 )
@@ -188,7 +187,7 @@ def _read_node(element: _Element, path: Path | None) -> NodeSpec:
         node_id = element.tag
         if "ID" in attributes:
             raise TreeFileError(
-                f"attribute ID is not allowed in <{node_id}>; use <Action ID=\"...\"> or the node type as the tag",
+                f'attribute ID is not allowed in <{node_id}>; use <Action ID="..."> or the node type as the tag',
                 location,
             )
     children = [_read_node(child, path) for child in element.children]

@@ -48,7 +48,9 @@ def _prescan(text: str, path: Path | None) -> None:
         for event in yaml.parse(text, Loader=yaml.SafeLoader):
             line = event.start_mark.line + 1 if event.start_mark else None
             if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
-                raise TreeFileError("YAML anchors and aliases are not allowed in tree files", SourceLocation(path, line))
+                raise TreeFileError(
+                    "YAML anchors and aliases are not allowed in tree files", SourceLocation(path, line)
+                )
             if isinstance(event, yaml.CollectionStartEvent):
                 depth += 1
                 if depth > MAX_DEPTH:
@@ -212,7 +214,9 @@ class _Reader:
                 direction = spec.get("direction", "input")
                 if direction not in ("input", "output", "inout"):
                     raise self.fail(port_value, f"direction '{direction}' of port {name}; expected input/output/inout")
-                ports[name] = PortModel(name, direction, spec.get("type"), spec.get("default"), spec.get("description", ""))
+                ports[name] = PortModel(
+                    name, direction, spec.get("type"), spec.get("default"), spec.get("description", "")
+                )
         description = self.scalar(fields["description"], "description") if "description" in fields else ""
         return NodeModel(model_id, category, ports, description, self.loc(key))
 

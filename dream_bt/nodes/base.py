@@ -84,8 +84,8 @@ class BTNode(PortsMixin):
     BT_CATEGORY: ClassVar[str] = "Action"
     MIN_CHILDREN: ClassVar[int] = 0
     MAX_CHILDREN: ClassVar[int | None] = 0
-    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
-    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
+    INPUT_PORTS: dict[str, PortInformation] = {}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
     #: Ports whose text is handed to the node as written, never resolved as a {key} reference.
     RAW_PORTS: ClassVar[frozenset[str]] = frozenset()
 
@@ -99,10 +99,10 @@ class BTNode(PortsMixin):
     # The builder attaches the binding right after construction.
     bt: NodeBinding
 
-    @property  # type: ignore[override]
+    @property
     def status(self) -> Status:
         """The node's status (py_trees' INVALID is BehaviorTree.CPP's IDLE)."""
-        return self.__dict__.get("_status", Status.INVALID)  # type: ignore[no-any-return]
+        return self.__dict__.get("_status", Status.INVALID)
 
     @status.setter
     def status(self, value: Status) -> None:
@@ -163,10 +163,13 @@ class BTNode(PortsMixin):
                         return SKIPPED
                 elif attribute == "_while":
                     return SKIPPED
-            elif self.status == Status.RUNNING and attribute == "_while":
-                if not is_truthy(self._run_script(attribute, script)):
-                    self.halt_node()
-                    return SKIPPED
+            elif (
+                self.status == Status.RUNNING
+                and attribute == "_while"
+                and not is_truthy(self._run_script(attribute, script))
+            ):
+                self.halt_node()
+                return SKIPPED
         return None
 
     def _run_postconditions(self, status: Status) -> None:
@@ -286,7 +289,7 @@ class BTControl(BTNode, composites.Composite):
 
     BT_CATEGORY = "Control"
     MIN_CHILDREN = 1
-    MAX_CHILDREN = None
+    MAX_CHILDREN: ClassVar[int | None] = None
 
     def __init__(self, name: str, children: list[behaviour.Behaviour] | None = None) -> None:
         super().__init__(name=name, children=children)

@@ -9,6 +9,7 @@
 
 from __future__ import annotations
 
+from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import BTDecorator, Status
@@ -21,7 +22,7 @@ class Delay(BTDecorator):
         "delay_msec": PortInformation(data_type=int, description="milliseconds to wait before ticking the child"),
     }
 
-    def __init__(self, name: str, child) -> None:  # type: ignore[no-untyped-def]
+    def __init__(self, name: str, child: Behaviour) -> None:
         super().__init__(name=name, child=child)
         self.started_at: float | None = None
         self.delay_ms = 0

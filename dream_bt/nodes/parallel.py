@@ -65,9 +65,7 @@ class Parallel(BTControl):
                 elif result == Status.FAILURE:
                     self._completed.add(index)
                     self._failures += 1
-            if self._successes >= need_success or (
-                success_setting < 0 and self._successes + skipped >= need_success
-            ):
+            if self._successes >= need_success or (success_setting < 0 and self._successes + skipped >= need_success):
                 self._clear()
                 self.reset_children()
                 return Status.SUCCESS

@@ -12,6 +12,7 @@ While the child runs it is ticked every tick; between completions the node repor
 
 from __future__ import annotations
 
+from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import BTDecorator, Status
@@ -24,7 +25,7 @@ class RateController(BTDecorator):
         "hz": PortInformation(data_type=float, required=False, default_value=10.0, description="ticks per second"),
     }
 
-    def __init__(self, name: str, child) -> None:  # type: ignore[no-untyped-def]
+    def __init__(self, name: str, child: Behaviour) -> None:
         super().__init__(name=name, child=child)
         self.started_at = 0.0
         self.first_time = True

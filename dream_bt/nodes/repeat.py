@@ -11,6 +11,7 @@ As in BehaviorTree.CPP v4, a synchronous child completes one cycle per tick.
 
 from __future__ import annotations
 
+from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import SKIPPED, BTDecorator, Status
@@ -23,7 +24,7 @@ class Repeat(BTDecorator):
         "num_cycles": PortInformation(data_type=int, description="successful cycles to run; -1 repeats forever"),
     }
 
-    def __init__(self, name: str, child) -> None:  # type: ignore[no-untyped-def]
+    def __init__(self, name: str, child: Behaviour) -> None:
         super().__init__(name=name, child=child)
         self.cycles = 0
 

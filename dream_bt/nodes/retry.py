@@ -13,6 +13,7 @@ interruptible; a child that fails after running is retried within the same tick.
 
 from __future__ import annotations
 
+from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import SKIPPED, BTDecorator, Status
@@ -25,7 +26,7 @@ class RetryUntilSuccessful(BTDecorator):
         "num_attempts": PortInformation(data_type=int, description="attempts before failing; -1 retries forever"),
     }
 
-    def __init__(self, name: str, child) -> None:  # type: ignore[no-untyped-def]
+    def __init__(self, name: str, child: Behaviour) -> None:
         super().__init__(name=name, child=child)
         self.attempts = 0
 

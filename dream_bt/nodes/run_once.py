@@ -9,6 +9,7 @@
 
 from __future__ import annotations
 
+from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import SKIPPED, BTDecorator, Status
@@ -26,7 +27,7 @@ class RunOnce(BTDecorator):
         ),
     }
 
-    def __init__(self, name: str, child) -> None:  # type: ignore[no-untyped-def]
+    def __init__(self, name: str, child: Behaviour) -> None:
         super().__init__(name=name, child=child)
         self.done: Status | None = None
 

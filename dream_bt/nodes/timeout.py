@@ -13,6 +13,7 @@ when ticks are periodic.
 
 from __future__ import annotations
 
+from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import BTDecorator, Status
@@ -25,7 +26,7 @@ class Timeout(BTDecorator):
         "msec": PortInformation(data_type=int, description="milliseconds the child may run"),
     }
 
-    def __init__(self, name: str, child) -> None:  # type: ignore[no-untyped-def]
+    def __init__(self, name: str, child: Behaviour) -> None:
         super().__init__(name=name, child=child)
         self.started_at: float | None = None
         self.limit_ms = 0
@@ -37,12 +38,15 @@ class Timeout(BTDecorator):
             self.limit_ms = int(self.read("msec"))
             self.started_at = now
             self.status = Status.RUNNING
-        elif self.limit_ms > 0 and (now - self.started_at) * 1000.0 >= self.limit_ms - 1e-6:
-            if self.child.status == Status.RUNNING:
-                self.child.halt_node()
-                self.feedback_message = f"timed out after {self.limit_ms} ms"
-                self.started_at = None
-                return Status.FAILURE
+        elif (
+            self.limit_ms > 0
+            and (now - self.started_at) * 1000.0 >= self.limit_ms - 1e-6
+            and self.child.status == Status.RUNNING
+        ):
+            self.child.halt_node()
+            self.feedback_message = f"timed out after {self.limit_ms} ms"
+            self.started_at = None
+            return Status.FAILURE
         result = self.child.execute_tick()
         if result in (Status.SUCCESS, Status.FAILURE):
             self.started_at = None

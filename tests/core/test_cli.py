@@ -1,0 +1,186 @@
+"""The command line: exit codes, messages, and the files it writes."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from tests_core_helpers import COMPANIONS, PALETTE  # type: ignore[import-not-found]
+
+from dream_bt.cli import main
+
+
+def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    return subprocess.run(
+        [sys.executable, "-m", "dream_bt.cli", *args], capture_output=True, text=True, cwd=cwd, env=env, timeout=120
+    )
+
+
+def test_validate_ok_and_exit_0(repo_root: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["validate", str(repo_root / "trees/pick_and_place.xml")]) == 0
+    assert "OK (5 trees" in capsys.readouterr().out
+
+
+def test_validate_reports_file_line_and_exits_2(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.xml"
+    bad.write_text('<root BTCPP_format="4">\n<BehaviorTree ID="T">\n<Sequense/>\n</BehaviorTree>\n</root>\n')
+    result = run_cli("validate", str(bad))
+    assert result.returncode == 2
+    assert result.stderr.strip() == f"{bad}:3: unknown node type 'Sequense'; did you mean 'Sequence'?"
+    assert "Traceback" not in result.stderr
+
+
+def test_bad_input_never_shows_a_traceback(tmp_path: Path) -> None:
+    cases = {
+        "empty.xml": "",
+        "binary.xml": "\x00\x01\x02",
+        "nested.yaml": "trees:\n  T: " + "[" * 5000 + "\n",
+        "truncated.xml": '<root BTCPP_format="4"><BehaviorTree ID="T"><Seq',
+    }
+    for name, text in cases.items():
+        path = tmp_path / name
+        path.write_text(text)
+        for command in (["validate", str(path)], ["show", str(path)], ["tick", str(path)]):
+            result = run_cli(*command)
+            assert result.returncode == 2, (name, command, result.stderr)
+            assert "Traceback" not in result.stderr
+            assert result.stderr.startswith(str(path)), result.stderr
+    missing = run_cli("validate", str(tmp_path / "nope.xml"))
+    assert missing.returncode == 2 and missing.stderr.strip() == f"{tmp_path / 'nope.xml'}: no such file"
+
+
+def test_every_btcpp_file_validates_and_renders_as_svg(shared_dir: Path, tmp_path: Path) -> None:
+    files = sorted((shared_dir / "data/bt_xml").rglob("*.xml"))
+    for index, path in enumerate(files):
+        extra: list[str] = []
+        for companion in COMPANIONS.get(path.name, []):
+            extra += ["--with", str(path.parent / companion)]
+        svg = tmp_path / f"{index}.svg"
+        assert main(["validate", str(path), "--nodes", str(PALETTE), *extra]) == 0, path
+        assert main(["show", str(path), "--nodes", str(PALETTE), *extra, "--format", "svg", "-o", str(svg)]) == 0
+        ET.parse(svg)  # a well-formed SVG document
+
+
+def test_show_text_dot_and_png(repo_root: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tree = str(repo_root / "trees/pick_and_place.xml")
+    assert main(["show", tree]) == 0
+    text = capsys.readouterr().out
+    assert 'Pickup "pickup"  query={object} target={object_target}' in text
+    assert main(["show", tree, "--collapse-subtrees", "--no-ports"]) == 0
+    collapsed = capsys.readouterr().out
+    assert "\nAcquireTarget\n" in collapsed and "query=" not in collapsed
+    assert main(["show", tree, "--format", "dot"]) == 0
+    assert capsys.readouterr().out.startswith("digraph")
+    png = tmp_path / "tree.png"
+    assert main(["show", tree, "--format", "png", "-o", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main(["show", tree, "--format", "svg"]) == 2  # SVG needs -o
+
+
+def test_convert_round_trip(repo_root: Path, tmp_path: Path) -> None:
+    yaml_path, xml_path = tmp_path / "t.yaml", tmp_path / "t.xml"
+    assert main(["convert", str(repo_root / "trees/pick_and_place.xml"), str(yaml_path)]) == 0
+    assert main(["convert", str(yaml_path), str(xml_path)]) == 0
+    from dream_bt.loader import read_document
+
+    assert read_document(xml_path) == read_document(repo_root / "trees/pick_and_place.xml")
+    assert main(["convert", str(yaml_path), str(tmp_path / "t.json")]) == 2
+
+
+def test_nodes_prints_a_groot2_palette(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["nodes", "--format", "xml"]) == 0
+    root = ET.fromstring(capsys.readouterr().out)
+    models = {element.get("ID"): element for element in root.find("TreeNodesModel")}  # type: ignore[union-attr]
+    assert {"Sequence", "Navigate", "Pickup", "Place", "RecoveryNode", "ScriptedStatus"} <= set(models)
+    navigate = models["Navigate"]
+    assert navigate.tag == "Action"
+    ports = {p.get("name"): p for p in navigate}
+    assert ports["docking_distance"].get("type") == "double" and ports["docking_distance"].get("default") == "0.85"
+    assert ports["target"].tag == "inout_port"
+    assert models["Sleep"].find("input_port").get("type") == "int"  # type: ignore[union-attr]
+
+
+def test_tick_json_on_the_pick_and_place_tree(repo_root: Path, tmp_path: Path) -> None:
+    rules = tmp_path / "rules.json"
+    skills = ("Localize", "Explore", "Navigate", "Reacquire", "Place")
+    rules.write_text(
+        json.dumps(
+            [{"name": "pickup", "with": "ScriptedStatus", "pattern": "FFS"}]
+            + [{"type": t, "with": "ScriptedStatus", "pattern": "S"} for t in skills]
+        )
+    )
+    result = run_cli("tick", str(repo_root / "trees/pick_and_place.xml"), "--mock", str(rules), "--json")
+    assert result.returncode == 0, result.stderr
+    lines = [json.loads(line) for line in result.stdout.splitlines()]
+    assert lines[-1]["root"] == "SUCCESS"
+    assert lines[-1]["blackboard"]["ticks_pickup"] == 3 and lines[-1]["blackboard"]["ticks_reacquire_object"] == 2
+    assert set(lines[0]) == {"tick", "root", "statuses", "blackboard"}
+    assert all(status in ("IDLE", "RUNNING", "SUCCESS", "FAILURE") for status in lines[0]["statuses"].values())
+
+
+def test_tick_stops_at_the_tick_limit_and_prints_a_table(tmp_path: Path) -> None:
+    tree = tmp_path / "t.xml"
+    tree.write_text(
+        '<root BTCPP_format="4"><BehaviorTree ID="T"><ScriptedStatus name="A" pattern="R"/></BehaviorTree></root>'
+    )
+    result = run_cli("tick", str(tree), "--ticks", "3")
+    assert result.returncode == 0
+    assert result.stdout.count("root RUNNING") == 3
+    assert "blackboard: ticks_A=3" in result.stdout
+
+
+def test_a_script_error_in_tick_exits_2_with_the_message(tmp_path: Path) -> None:
+    tree = tmp_path / "t.xml"
+    tree.write_text(
+        '<root BTCPP_format="4"><BehaviorTree ID="T">\n<Script name="s" code="y := x + 1"/></BehaviorTree></root>'
+    )
+    result = run_cli("tick", str(tree))
+    assert result.returncode == 2
+    assert result.stderr.startswith(f"{tree}:2: node T/s: script 'y := x + 1' failed")
+    assert "Traceback" not in result.stderr
+
+
+def test_run_without_skills_says_what_is_missing(tmp_path: Path) -> None:
+    result = run_cli("run", "put the orange into the green bowl", "--run-dir", str(tmp_path / "r"))
+    assert result.returncode == 1
+    assert "skill leaves (Explore, Localize, Navigate, Pickup, Place, Reacquire)" in result.stderr
+    assert "ROADMAP.md" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_run_rejects_an_instruction_it_cannot_parse() -> None:
+    result = run_cli("run", "sing a song")
+    assert result.returncode == 2
+    assert "not a pick-and-place instruction" in result.stderr
+
+
+def test_run_with_scripted_skills_writes_the_run_folder(repo_root: Path, tmp_path: Path) -> None:
+    rules = tmp_path / "rules.yaml"
+    rules.write_text(
+        "- {type: Pickup, with: ScriptedStatus, pattern: RRS}\n"
+        + "".join(
+            f"- {{type: {t}, with: AlwaysSuccess}}\n" for t in ("Localize", "Navigate", "Place", "Explore", "Reacquire")
+        )
+    )
+    run_dir = tmp_path / "run"
+    result = run_cli("run", "put the orange into the green bowl", "--mock", str(rules), "--run-dir", str(run_dir))
+    assert result.returncode == 0, result.stderr
+    task = json.loads((run_dir / "task.json").read_text())
+    assert (task["pick"], task["place"]) == ("orange", "green bowl")
+    assert json.loads((run_dir / "result.json").read_text())["status"] == "SUCCESS"
+    assert (run_dir / "tree.svg").read_text().lstrip().startswith(("<?xml", "<svg", "<!DOCTYPE"))
+    events = (run_dir / "events.jsonl").read_text().splitlines()
+    assert json.loads(events[0])["event"] == "tree"
+    # Not a terminal: the live view prints plain lines.
+    assert "IDLE -> RUNNING" in result.stdout
+
+
+def test_room_commands_are_listed() -> None:
+    result = run_cli("--help")
+    for command in ("run", "validate", "show", "convert", "nodes", "tick", "scene", "replay", "bench"):
+        assert command in result.stdout
