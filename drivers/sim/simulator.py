@@ -175,6 +175,7 @@ class Simulator:
         self.events: list[SimEvent] = []
         self._tick_dt = 1.0 / self.cfg.control_hz
         self._tick = 0
+        self._requested = 0.0
         self._next_frame = 0
         self._frame_id = 0
         # Base
@@ -231,15 +232,21 @@ class Simulator:
         return self._tick * self._tick_dt
 
     def step(self, dt: float) -> None:
-        """Advance robot time by `dt` seconds (rounded to whole control ticks of 1/20 s)."""
-        n = max(0, round(dt / self._tick_dt))
-        for _ in range(n):
+        """Advance robot time by `dt` seconds.
+
+        The world moves in control ticks of 1/20 s: requested time accumulates, and every tick boundary it passes
+        runs one tick (so ``step(0.02)`` five times runs two ticks).
+        """
+        if dt < 0:
+            raise ValueError(f"step: dt must be >= 0, got {dt}")
+        self._requested += dt
+        while (self._tick + 1) * self._tick_dt <= self._requested + 1e-9:
             self._step_tick()
 
     def run_until(self, t: float) -> None:
         """Advance robot time to `t`."""
-        while self.time + 1e-9 < t:
-            self._step_tick()
+        if t > self._requested:
+            self.step(t - self._requested)
 
     def _step_tick(self) -> None:
         dt = self._tick_dt

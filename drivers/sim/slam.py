@@ -43,8 +43,8 @@ class SlamConfig:
     frame_jitter_deg: float = 0.1
     local_correction_prob: float = 0.3
     local_correction_window: int = 5
-    local_correction_sigma_m: float = 0.01
-    local_correction_sigma_deg: float = 0.2
+    local_correction_sigma_m: float = 0.005
+    local_correction_sigma_deg: float = 0.1
     loop_radius_m: float = 1.0
     loop_max_angle_deg: float = 45.0
     loop_min_keyframe_gap: int = 30
@@ -90,8 +90,15 @@ class _Keyframe:
     index: int
     true_base: Pose2D
     T_base_camera: NDArray[np.float64]
-    correction: Pose2D  # estimate = lift(correction) @ T_world_camera_true
+    base_correction: Pose2D  # the drift error at creation (or after the last loop closure), world frame
     path_m: float  # distance travelled at its time
+    refinement: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))  # local-correction offset, base frame
+
+    @property
+    def correction(self) -> Pose2D:
+        """The keyframe's error: estimate = lift(correction) @ T_world_camera_true."""
+        t = self.true_base
+        return self.base_correction.compose(t).compose(self.refinement).compose(t.inverse())
 
     def estimate(self) -> NDArray[np.float64]:
         return lift(self.correction) @ self.true_base.as_matrix() @ self.T_base_camera
@@ -167,7 +174,8 @@ class SlamModel:
             if not self._try_loop_closure(frame_id, stamp):
                 self._maybe_local_correction(frame_id, stamp)
         else:
-            est = lift(jitter.compose(corr)) @ T_true
+            # the jitter is a small error of the base pose in its own frame
+            est = lift(corr.compose(self.truth).compose(jitter).compose(self.truth.inverse())) @ T_true
         e = SlamEstimate(frame_id, stamp, est, is_kf)
         self.frames[frame_id] = e
         while len(self.frames) > cfg.frames_kept:
@@ -196,8 +204,9 @@ class SlamModel:
                 cfg.local_correction_sigma_m * n[1],
                 math.radians(cfg.local_correction_sigma_deg) * n[2],
             )
-            # A correction in the keyframe's own frame: small relative refinements.
-            kf.correction = kf.correction.compose(kf.true_base).compose(delta).compose(kf.true_base.inverse())
+            # A refinement in the keyframe's own frame. It replaces the previous one: local registration does not
+            # accumulate, the keyframe's drift stays what odometry gave it.
+            kf.refinement = delta
             poses[kf.frame_id] = kf.estimate()
         self.updates.append(PoseGraphUpdate(frame_id, stamp, poses, loop_closure=False))
 
@@ -229,13 +238,16 @@ class SlamModel:
         poses: dict[int, NDArray[np.float64]] = {}
         for kf in self.keyframes[best.index + 1 :]:
             s = min(1.0, (kf.path_m - best.path_m) / span)
-            kf.correction = se2_exp(s * residual).compose(kf.correction)
+            kf.base_correction = se2_exp(s * residual).compose(kf.correction)
+            kf.refinement = Pose2D(0.0, 0.0, 0.0)
             poses[kf.frame_id] = kf.estimate()
         n = self.rng.standard_normal(3)
         resid = Pose2D(
             cfg.loop_residual_m * n[0], cfg.loop_residual_m * n[1], math.radians(cfg.loop_residual_deg) * n[2]
         )
-        cur.correction = resid.compose(cur.correction)
+        # the residual is a small error of the base pose in its own frame
+        cur.base_correction = cur.correction.compose(cur.true_base).compose(resid).compose(cur.true_base.inverse())
+        cur.refinement = Pose2D(0.0, 0.0, 0.0)
         poses[cur.frame_id] = cur.estimate()
         # The current estimate follows the optimised graph: map ← odom is re-anchored at the current keyframe.
         self._map_from_odom = cur.correction.compose(self.truth).compose(self.odom.inverse())

@@ -9,6 +9,7 @@ import pytest
 
 from drivers.interfaces import Pose2D
 from drivers.sim import Simulator, make_sim
+from drivers.sim.loop_demo import drive_loop
 from drivers.sim.scene import HumanSpec
 from drivers.sim.slam import SlamConfig, SlamModel, se2_exp, se2_log
 
@@ -85,59 +86,29 @@ def drive_to(sim: Simulator, x: float, y: float, speed: float = 0.5, timeout: fl
     raise AssertionError(f"did not reach ({x}, {y})")
 
 
-LOOP = [(8.3, 3.6), (8.3, 8.3), (3.8, 8.3), (3.8, 4.2), (6.0, 3.6)]
-
-
 def test_s3_drive_shows_drift_then_a_loop_closure_moving_earlier_keyframes() -> None:
-    sim = make_sim("S3", seed=3, width=32, height=24, human=HumanSpec(mode="never"))
-    slam = sim.robot.slam
-    errors: list[float] = []
-    loop_update = None
-    err_before_loop = 0.0
-    kf_before: dict[int, np.ndarray] = {}
-    for wx, wy in LOOP:
-        base = sim.robot.base
-        t_end = sim.time + 60
-        while sim.time < t_end:
-            p = sim.ground_truth.base_pose()
-            dx, dy = wx - p.x, wy - p.y
-            d = math.hypot(dx, dy)
-            if d < 0.03:
-                break
-            v = min(0.5, 1.2 * d)
-            c, s = math.cos(p.theta), math.sin(p.theta)
-            base.set_velocity(c * v * dx / d + s * v * dy / d, -s * v * dx / d + c * v * dy / d, -p.theta)
-            snapshot = slam.keyframe_poses()
-            err = sim.ground_truth.base_position_error()
-            sim.step(0.1)
-            for u in slam.poll_updates():
-                if u.loop_closure and loop_update is None:
-                    loop_update, err_before_loop, kf_before = u, err, snapshot
-            errors.append(sim.ground_truth.base_position_error())
-    base.stop()
+    res = drive_loop(seed=0)
+    sim = res.sim
     assert not [e for e in sim.ground_truth.events() if e.kind == "base_collision"]
-    # drift: the error grew along the loop
-    assert max(errors) > 0.05
-    assert loop_update is not None, "no loop closure on returning to the start"
+    assert sim.slam.path_m > 15.0
+    # drift: the error grew along the loop (about 2 % of the distance)
+    assert max(e for _, e in res.errors) > 0.2
+    u = res.loop_update
+    assert u is not None, "no loop closure on returning to the start"
     # many earlier keyframes moved at once, the oldest ones by little, the recent ones by more
-    moved = sorted(loop_update.poses)
-    assert len(moved) >= 15
-    shifts = [float(np.linalg.norm(loop_update.poses[k][:3, 3] - kf_before[k][:3, 3])) for k in moved if k in kf_before]
-    assert max(shifts) > 0.03
+    moved = sorted(k for k in u.poses if k in res.keyframes_before_loop)
+    assert len(moved) >= 30
+    shifts = [float(np.linalg.norm(u.poses[k][:3, 3] - res.keyframes_before_loop[k][:3, 3])) for k in moved]
+    assert max(shifts) > 0.1
     assert shifts[-1] > shifts[0]
     # the correction brought the estimate near the truth again
-    err_after = sim.ground_truth.base_position_error()
-    assert err_after < err_before_loop
+    after = [e for t, e in res.errors if t > u.stamp]
+    assert after[0] < 0.5 * res.error_before_loop
     # the keyframes in the update are nearer the truth than before
-    before_err = [
-        np.linalg.norm(kf_before[k][:3, 3] - sim.ground_truth.camera_pose(k)[:3, 3]) for k in moved if k in kf_before
-    ]
-    after_err = [
-        np.linalg.norm(loop_update.poses[k][:3, 3] - sim.ground_truth.camera_pose(k)[:3, 3])
-        for k in moved
-        if k in kf_before
-    ]
-    assert float(np.mean(after_err)) < float(np.mean(before_err))
+    truth = {k: sim.ground_truth.camera_pose(k)[:3, 3] for k in moved}
+    before_err = [np.linalg.norm(res.keyframes_before_loop[k][:3, 3] - truth[k]) for k in moved]
+    after_err = [np.linalg.norm(u.poses[k][:3, 3] - truth[k]) for k in moved]
+    assert float(np.mean(after_err)) < 0.7 * float(np.mean(before_err))
 
 
 def test_local_corrections_are_small_and_recent() -> None:
