@@ -37,7 +37,8 @@ class RenderResult:
         depth: float32 (H, W) z-depth in metres, inf where a ray hit nothing.
         instance: int32 (H, W) instance ids, 0 where nothing was hit.
         normals: float32 (H, W, 3) world-frame surface normals facing the camera.
-        ray_dirs: float32 (H, W, 3) world-frame unit ray directions.
+        ray_dirs: float32 (H, W, 3) world-frame ray directions, scaled to unit z in the camera (so that the hit
+            point is origin + ray_dirs * depth).
         points: float32 (H, W, 3) world-frame hit points (undefined where missed).
         color: uint8 (H, W, 3) shaded colour.
         cos_view: float32 (H, W) |cosine| of the angle between each ray and the surface normal.
@@ -181,15 +182,13 @@ class Renderer:
         h ^= h >> np.uint32(13)
         h *= np.uint32(1274126177)
         h ^= h >> np.uint32(16)
-        tex = ((h & np.uint32(1023)).astype(np.float32) * np.float32(2.0 / 1023.0) - np.float32(1.0)) * self._tex_gain[
-            inst
-        ]
+        tex = (h & np.uint32(1023)).astype(np.float32) * np.float32(2.0 / 1023.0) - np.float32(1.0)
+        tex *= np.take(self._tex_gain, inst)
         light = np.float32(0.35) + np.float32(0.45) * cos_v + np.float32(0.25) * np.clip(n[..., 2], 0.0, 1.0) + tex
-        rgb = self._albedo[inst] * (light * np.float32(255.0))[..., None]
+        rgb = np.take(self._albedo, inst, axis=0) * (light * np.float32(255.0))[..., None]
         rgb[~hit] = self._sky * 255.0
         color = np.clip(rgb, 0.0, 255.0).astype(np.uint8)
-        u = d * inv_norm[..., None]
-        return RenderResult(depth, inst, n, u, points, color, cos_v)
+        return RenderResult(depth, inst, n, d, points, color, cos_v)
 
     def visible(
         self,

@@ -546,6 +546,8 @@ class Simulator:
         r = self.renderer.render(T_wc, self.intrinsics, cap.layout)
         rng = np.random.default_rng(_seed(self.scene.name, self.seed, "depth", frame_id))
         depth = apply_depth_noise(r.depth, r.instance, r.cos_view, self._specular_ids, rng, self.cfg.depth)
+        for a in (r.color, r.depth, r.instance, depth):
+            a.setflags(write=False)  # frames are shared between readers: nobody may change them
         self._rendered[frame_id] = (r, depth)
         while len(self._rendered) > 3:
             self._rendered.popitem(last=False)

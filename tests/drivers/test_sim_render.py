@@ -81,7 +81,7 @@ def wall_depth(distance: float, seed: int, cfg: DepthNoiseConfig | None = None, 
     k = D435I_640X480.scaled(320, 240)
     x_wall = room - 0.05
     res = r.render(look((x_wall - distance, room / 2, 1.2), (1, 0, 0)), k)
-    cos_v = np.abs(np.einsum("hwc,hwc->hw", res.normals, res.ray_dirs))
+    cos_v = res.cos_view
     rng = np.random.default_rng(seed)
     return apply_depth_noise(res.depth, res.instance, cos_v, np.zeros(0, np.int32), rng, cfg or DepthNoiseConfig())
 
@@ -120,14 +120,14 @@ def test_edges_and_specular_objects_give_holes() -> None:
     can_id = w.objects["can"].instance_id
     mask = res.instance == can_id
     assert mask.sum() > 500
-    cos_v = np.abs(np.einsum("hwc,hwc->hw", res.normals, res.ray_dirs))
+    cos_v = res.cos_view
     spec = np.array([can_id], dtype=np.int32)
     d = apply_depth_noise(res.depth, res.instance, cos_v, spec, np.random.default_rng(0), DepthNoiseConfig())
     assert np.mean(d[mask] == 0) > 0.7
     assert math.isfinite(float(can[0]))
     # the box edge against the far wall: most edge pixels are missing
     res2 = r.render(look((1.0, 3.0, 0.5), (1, 0, 0)), k)
-    cos2 = np.abs(np.einsum("hwc,hwc->hw", res2.normals, res2.ray_dirs))
+    cos2 = res2.cos_view
     d2 = apply_depth_noise(res2.depth, res2.instance, cos2, spec, np.random.default_rng(0), DepthNoiseConfig())
     edge = np.zeros_like(res2.instance, dtype=bool)
     edge[:, 1:] |= res2.instance[:, 1:] != res2.instance[:, :-1]
