@@ -1,4 +1,4 @@
-"""Write a simulated run in the replay layout that the memory reads (log-and-replay).
+"""Write a simulated run in the replay layout that the memory reads (log-and-replay, `memory.logformat`).
 
 Layout under the run's folder::
 
@@ -6,12 +6,19 @@ Layout under the run's folder::
     frames/frame-NNNNNN.color.png    RGB, 8 bit
     frames/frame-NNNNNN.depth.png    depth, 16 bit, millimetres, 0 = invalid
     frames/frame-NNNNNN.pose.txt     4x4 camera-to-world pose as SLAM estimated it at the frame
-    keyframes.txt                    the frame ids SLAM made keyframes, one per line
+    timestamps.txt                   robot time of each frame, one per line
+    sim-frame-ids.txt                the simulator's frame id of each log frame, one per line
+    keyframes.txt                    the log frame numbers SLAM made keyframes, one per line
     pose-graph.jsonl                 one pose-graph update per line:
-                                     {"frame": N, "poses": {"<keyframe frame id>": [16 floats, row-major], ...}}
+                                     {"frame": N, "after_frame": N,
+                                      "poses": {"<keyframe frame number>": [16 floats, row-major], ...}}
     true-poses.jsonl                 optional, for scoring: {"frame": N, "pose": [16 floats]} per frame
 
-NNNNNN is the frame id, zero-padded to six digits.
+NNNNNN is the log frame number: frames are numbered 0, 1, 2, ... in the order written, without gaps, whatever
+camera frames were skipped (the memory's reader requires this). Pose-graph keys and ``frame`` use the same
+numbers; ``after_frame`` repeats ``frame`` for `memory.logformat.read_pose_graph`. Keyframes of the SLAM model that
+were not written are left out of the updates. When a written frame is a keyframe, a line announcing its pose is
+written too (``announce_keyframes``), so that every keyframe is a pose-graph node for the reader.
 """
 
 from __future__ import annotations
@@ -47,43 +54,71 @@ class ReplayWriter:
     Args:
         root: the run's folder (created).
         write_true_poses: also write `true-poses.jsonl` (for scoring; a real robot has none).
+        announce_keyframes: write a pose-graph line with a keyframe's own pose when it is written.
     """
 
-    def __init__(self, root: str | Path, write_true_poses: bool = False) -> None:
+    def __init__(self, root: str | Path, write_true_poses: bool = False, announce_keyframes: bool = True) -> None:
         self.root = Path(root)
         (self.root / "frames").mkdir(parents=True, exist_ok=True)
         self._intrinsics_written = False
-        self._graph: IO[str] = (self.root / "pose-graph.jsonl").open("a", encoding="utf-8")
-        self._keyframes: IO[str] = (self.root / "keyframes.txt").open("a", encoding="utf-8")
+        self._announce = announce_keyframes
+        self._graph: IO[str] = (self.root / "pose-graph.jsonl").open("w", encoding="utf-8")
+        self._keyframes: IO[str] = (self.root / "keyframes.txt").open("w", encoding="utf-8")
+        self._stamps: IO[str] = (self.root / "timestamps.txt").open("w", encoding="utf-8")
+        self._ids: IO[str] = (self.root / "sim-frame-ids.txt").open("w", encoding="utf-8")
         self._true: IO[str] | None = (
-            (self.root / "true-poses.jsonl").open("a", encoding="utf-8") if write_true_poses else None
+            (self.root / "true-poses.jsonl").open("w", encoding="utf-8") if write_true_poses else None
         )
+        self._index: dict[int, int] = {}  # simulator frame id -> log frame number
         self.frames_written = 0
 
-    def add_frame(self, frame: RGBDFrame, estimate: SlamEstimate, true_pose: NDArray[np.float64] | None = None) -> None:
-        """Write one frame with the pose SLAM attached to it (and its true pose when given)."""
+    def add_frame(self, frame: RGBDFrame, estimate: SlamEstimate, true_pose: NDArray[np.float64] | None = None) -> int:
+        """Write one frame with the pose SLAM attached to it (and its true pose when given).
+
+        Returns:
+            its log frame number.
+        """
+        if frame.frame_id in self._index:
+            return self._index[frame.frame_id]
         if not self._intrinsics_written:
             (self.root / "camera-intrinsics.txt").write_text(_matrix_text(frame.K), encoding="utf-8")
             self._intrinsics_written = True
-        stem = self.root / "frames" / f"frame-{frame.frame_id:06d}"
+        n = self.frames_written
+        stem = self.root / "frames" / f"frame-{n:06d}"
         Image.fromarray(frame.color).save(f"{stem}.color.png")
         Image.fromarray(depth_to_png_mm(frame.depth)).save(f"{stem}.depth.png")
         Path(f"{stem}.pose.txt").write_text(_matrix_text(estimate.T_map_camera), encoding="utf-8")
+        self._stamps.write(f"{frame.stamp:.6f}\n")
+        self._ids.write(f"{frame.frame_id}\n")
+        self._index[frame.frame_id] = n
         if estimate.is_keyframe:
-            self._keyframes.write(f"{frame.frame_id}\n")
+            self._keyframes.write(f"{n}\n")
+            if self._announce:
+                self._write_line(n, {n: estimate.T_map_camera})
         if self._true is not None and true_pose is not None:
-            self._true.write(json.dumps({"frame": frame.frame_id, "pose": _flat(true_pose)}) + "\n")
+            self._true.write(json.dumps({"frame": n, "pose": _flat(true_pose)}) + "\n")
         self.frames_written += 1
+        return n
+
+    def _write_line(self, at: int, poses: dict[int, NDArray[np.float64]]) -> None:
+        line = {"frame": at, "after_frame": at, "poses": {str(k): _flat(v) for k, v in sorted(poses.items())}}
+        self._graph.write(json.dumps(line) + "\n")
 
     def add_updates(self, updates: list[PoseGraphUpdate]) -> None:
-        """Append pose-graph updates, one JSON object per line."""
+        """Append pose-graph updates (renumbered to log frames), one JSON object per line."""
+        if self.frames_written == 0:
+            return
         for u in updates:
-            line = {"frame": u.at_frame, "poses": {str(k): _flat(v) for k, v in sorted(u.poses.items())}}
-            self._graph.write(json.dumps(line) + "\n")
+            poses = {self._index[k]: v for k, v in u.poses.items() if k in self._index}
+            if not poses:
+                continue
+            written = [n for fid, n in self._index.items() if fid <= u.at_frame]
+            at = max(written) if written else 0
+            self._write_line(at, poses)
 
     def close(self) -> None:
         """Flush and close the side files."""
-        for f in (self._graph, self._keyframes, self._true):
+        for f in (self._graph, self._keyframes, self._stamps, self._ids, self._true):
             if f is not None:
                 f.close()
 
