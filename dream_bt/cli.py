@@ -258,8 +258,8 @@ def _missing_message(exc: MissingImplementationError, args: argparse.Namespace) 
     ids = ", ".join(exc.node_ids)
     return (
         f"dream-bt run: the tree {args.tree} validates, but its skill leaves ({ids}) have no behaviour in this "
-        "version: they come with the hybrid localizer and the navigation and manipulation skills (see "
-        "ROADMAP.md). Until then, exercise the tree's logic with scripted leaves: "
+        "version: they come with the hybrid localizer and the navigation and manipulation skills (README: "
+        "Status). Until then, exercise the tree's logic with scripted leaves: "
         f'dream-bt tick {args.tree} --mock RULES, or dream-bt run "..." --mock RULES '
         "(README: Testing trees without a robot)."
     )

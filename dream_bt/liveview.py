@@ -45,6 +45,7 @@ class LiveView:
 
     def _attach(self, tree: BuiltTree) -> None:
         self._view = TreeView(tree.library, self.registry, tree.tree_id, expand_subtrees=True)
+        self._clock = tree.context.clock
         if not self.interactive:
             tree.context.observers.append(self._line)
         self._attached = True

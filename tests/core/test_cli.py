@@ -150,7 +150,7 @@ def test_run_without_skills_says_what_is_missing(tmp_path: Path) -> None:
     result = run_cli("run", "put the orange into the green bowl", "--run-dir", str(tmp_path / "r"))
     assert result.returncode == 1
     assert "skill leaves (Explore, Localize, Navigate, Pickup, Place, Reacquire)" in result.stderr
-    assert "ROADMAP.md" in result.stderr and "Traceback" not in result.stderr
+    assert "README: Status" in result.stderr and "Traceback" not in result.stderr
 
 
 def test_run_rejects_an_instruction_it_cannot_parse() -> None:

@@ -181,3 +181,51 @@ def test_ctrl_c_on_the_cli_exits_130_with_the_log_flushed(tmp_path: Path, repo_r
     assert any(e["event"] == "status" and e["to"] == "IDLE" and e["from"] == "RUNNING" for e in lines)
     assert json.loads((run_dir / "result.json").read_text())["status"] == "INTERRUPTED"
     assert "INTERRUPTED" in err
+
+
+def test_sigterm_halts_the_tree_like_ctrl_c() -> None:
+    FakeDrive.log = []
+    tree = tree_with('<FakeDrive name="d"/>')
+    runner = Runner(tree, max_time_s=100.0)
+    ticks = 0
+
+    def step(dt: float) -> None:
+        nonlocal ticks
+        ticks += 1
+        if ticks == 2:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    runner.step = step
+    result = runner.run()
+    assert result.status == "INTERRUPTED" and result.reason == "interrupted by SIGTERM"
+    assert FakeDrive.log == ["start", "motors stopped"]
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # the handler is given back
+
+
+def test_the_live_view_redraws_the_tree_with_statuses_on_a_terminal() -> None:
+    import io
+
+    from dream_bt.liveview import LiveView
+
+    FakeDrive.log = []
+    tree = tree_with('<Sequence name="s"><AlwaysSuccess name="a"/><FakeDrive name="drive"/></Sequence>')
+    screen = io.StringIO()
+    live = LiveView(default_registry(), stream=screen, interactive=True)
+    Runner(tree, max_time_s=0.3, live=live).run()
+    frames = screen.getvalue().split("\x1b[H\x1b[2J")
+    assert len(frames) >= 3
+    assert '[*] FakeDrive "drive"  -- driving' in frames[1]
+    assert '[*] Sequence "s"' in frames[1]
+
+
+def test_without_a_terminal_the_live_view_prints_one_line_per_change() -> None:
+    import io
+
+    from dream_bt.liveview import LiveView
+
+    tree = tree_with('<Sequence name="s"><Sleep name="nap" msec="100"/></Sequence>')
+    out = io.StringIO()
+    Runner(tree, live=LiveView(default_registry(), stream=out, interactive=False)).run()
+    lines = out.getvalue().splitlines()
+    assert lines[0] == "t=    0.00s  T/s: IDLE -> RUNNING"
+    assert "t=    0.10s  T/s/nap: RUNNING -> SUCCESS" in lines
