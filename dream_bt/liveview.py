@@ -9,6 +9,7 @@ from __future__ import annotations
 import sys
 from typing import TYPE_CHECKING, TextIO
 
+from dream_bt.clock import Clock
 from dream_bt.display import TreeView
 from dream_bt.nodes.base import BTNode, Status, status_name
 from dream_bt.registry import NodeRegistry
@@ -41,7 +42,7 @@ class LiveView:
         self.every = max(1, every)
         self._view: TreeView | None = None
         self._attached = False
-        self._time = 0.0
+        self._clock: Clock | None = None
 
     def _attach(self, tree: BuiltTree) -> None:
         self._view = TreeView(tree.library, self.registry, tree.tree_id, expand_subtrees=True)
@@ -52,16 +53,14 @@ class LiveView:
 
     def _line(self, node: BTNode, old: Status, new: Status) -> None:
         feedback = f"  -- {node.feedback_message}" if node.feedback_message and new == Status.RUNNING else ""
-        print(
-            f"t={self._time:8.2f}s  {node.bt.path}: {status_name(old)} -> {status_name(new)}{feedback}",
-            file=self.stream,
-        )
+        now = self._clock.now() if self._clock is not None else 0.0
+        change = f"{status_name(old)} -> {status_name(new)}"
+        print(f"t={now:8.2f}s  {node.bt.path}: {change}{feedback}", file=self.stream)
 
     def update(self, tree: BuiltTree, robot_time: float, tick: int) -> None:
         """Called after every tick."""
         if not self._attached:
             self._attach(tree)
-        self._time = robot_time
         if not self.interactive or tick % self.every:
             return
         assert self._view is not None
