@@ -12,6 +12,7 @@ pose-graph updates are timed separately.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import resource
@@ -27,7 +28,6 @@ import torch
 
 from memory.config import PRESETS, MemoryConfig, MemoryConfigError
 from memory.features import FeatureSource, RandomColourProjection
-from memory.geometry import pose_difference
 from memory.logformat import LogFormatError, LogReader, PoseGraphUpdate, read_pose_graph
 from memory.spatial_memory import RmpReport, SpatialMemory
 
@@ -35,20 +35,32 @@ MB = 1e6
 
 
 class KeyframeSelector:
-    """SLAM-like keyframe choice: the first frame, then whenever the camera moved or turned enough."""
+    """SLAM-like keyframe choice: a frame becomes a keyframe when it is farther than `trans` metres or `rot_deg`
+    degrees from every keyframe so far (the first frame always is).
+
+    Measuring against all keyframes rather than only the last one is what a SLAM with redundant-keyframe culling
+    keeps (ORB-SLAM's local keyframe culling, RTAB-Map's proximity links): revisiting a covered place adds none.
+    """
 
     def __init__(self, trans: float = 0.1, rot_deg: float = float(np.degrees(0.1))) -> None:
         self.trans = trans
         self.rot_deg = rot_deg
-        self._last: np.ndarray | None = None
+        self._positions: list[np.ndarray] = []
+        self._rotations: list[np.ndarray] = []
 
     def __call__(self, pose: np.ndarray) -> bool:
         """Whether the frame with this camera-to-world pose is a keyframe (and remember it if so)."""
-        if self._last is not None:
-            dt, dtheta = pose_difference(self._last, pose)
-            if dt <= self.trans and dtheta <= self.rot_deg:
-                return False
-        self._last = pose.copy()
+        if self._positions:
+            dist = np.linalg.norm(np.asarray(self._positions) - pose[:3, 3], axis=1)
+            near = np.flatnonzero(dist <= self.trans)
+            if near.size:
+                rots = np.asarray(self._rotations)[near]
+                cos = (np.einsum("kij,ij->k", rots, pose[:3, :3]) - 1.0) / 2.0
+                angles = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+                if np.any(angles <= self.rot_deg):
+                    return False
+        self._positions.append(pose[:3, 3].copy())
+        self._rotations.append(pose[:3, :3].copy())
         return True
 
 
@@ -140,7 +152,8 @@ def replay(
         presets: preset names, one memory each.
         configs: explicit configurations instead of `MemoryConfig.preset(name)` (same length as `presets`).
         frames: the frame numbers to replay, in order (default: all).
-        pose_graph: updates, applied once the first replayed frame at or after `after_frame` is integrated.
+        pose_graph: updates, applied once the first replayed frame at or after `after_frame` is integrated (for a
+            sequence that is not increasing, once that position is reached).
         keyframes: the keyframe frame numbers (default: every frame a pose-graph update names, or `selector`).
         selector: keyframe choice when there is no pose graph (default: `KeyframeSelector()`).
         encoder: the feature source (default: `RandomColourProjection` of the configured feature length).
@@ -150,6 +163,10 @@ def replay(
     stats = [ReplayStats(name, SpatialMemory(cfg)) for name, cfg in zip(presets, cfgs, strict=True)]
     enc = encoder or RandomColourProjection(dim=cfgs[0].feature_dim)
     order = list(frames) if frames is not None else list(range(len(log)))
+    # a sequence that revisits frames (there and back) numbers its observations by position and keeps time going
+    monotonic = all(b > a for a, b in itertools.pairwise(order))
+    step = float(np.median(np.diff(log.timestamps))) if len(log) > 1 else 1.0 / 30.0
+    latest_obs: dict[int, int] = {}
     if keyframes is None and pose_graph:
         keyframes = {i for upd in pose_graph for i in upd.poses}
     select = selector or KeyframeSelector()
@@ -159,22 +176,26 @@ def replay(
         from tqdm import tqdm
 
         bar = tqdm(total=len(order), desc="replay", unit="frame", file=sys.stderr)
-    for index in order:
+    for position, index in enumerate(order):
         frame = log.frame(index)
         features = enc.encode_image(frame.color)
         is_kf = (index in keyframes) if keyframes is not None else select(frame.pose)
+        obs_id = index if monotonic else position
+        stamp = frame.timestamp if monotonic else position * step
+        latest_obs[index] = obs_id
         for st in stats:
             start = time.perf_counter()
             st.memory.add_frame(
-                frame.color, frame.depth, log.intrinsics, frame.pose, frame.timestamp, features, is_kf, obs_id=index
+                frame.color, frame.depth, log.intrinsics, frame.pose, stamp, features, is_kf, obs_id=obs_id
             )
             st.update_s.append(time.perf_counter() - start)
             st.footprint_b.append(st.memory.footprint_bytes())
             st.voxels.append(len(st.memory.voxels))
-        while pending and pending[0].after_frame <= index:
+        while pending and pending[0].after_frame <= (index if monotonic else position):
             upd = pending.pop(0)
+            poses = {latest_obs[f]: p for f, p in upd.poses.items() if f in latest_obs}
             for st in stats:
-                st.record_update(upd.after_frame, st.memory.apply_pose_graph_update(upd.poses))
+                st.record_update(upd.after_frame, st.memory.apply_pose_graph_update(poses))
         if bar is not None:
             bar.update(1)
             bar.set_postfix(voxels=len(stats[0].memory.voxels), mb=f"{stats[0].footprint_b[-1] / MB:.0f}")

@@ -1,0 +1,168 @@
+"""`dream-bt bench memory [LOG_DIR] [--json OUT]`: both presets on the same log, in one process, side by side.
+
+The log is replayed there and back (frames 0..N-1, then N-2..0): the first pass covers the scene, the return pass
+revisits it, where DREAM's footprint stays flat and DynaMem's keeps growing. Each frame is read and encoded once
+and added to both memories (the encoder, a fixed random projection of colour to 1152-d per 20-px patch, is not
+timed). Then a third memory holds 100 keyframes spread over the log, and a pose-graph update that moves every
+keyframe by 0.15 m and 3° must take the global-reintegration branch; its time is measured.
+
+Without LOG_DIR, a synthetic tour (`memory.synthetic`: a rendered room, one lap, one box moved half-way) is
+written to a temporary folder and used; the simulator of drivers/sim will replace it as the default log.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from memory.config import MemoryConfig
+from memory.features import RandomColourProjection
+from memory.logformat import LogFormatError, LogReader
+from memory.replay import MB, ReplayStats, frame_selection, process_rss, replay
+from memory.rmp import RmpBranch
+from memory.spatial_memory import SpatialMemory
+
+
+def add_bench_memory_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of `dream-bt bench memory`."""
+    parser.add_argument("log_dir", type=Path, nargs="?", default=None, help="log directory (default: synthetic tour)")
+    parser.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the measurements as JSON")
+    parser.add_argument("--every", type=int, default=1, metavar="N", help="replay every N-th frame (default: 1)")
+    parser.add_argument("--max-frames", type=int, default=None, help="use at most this many frames of the log")
+    parser.add_argument("--no-return", action="store_true", help="replay only forwards (no revisiting pass)")
+    parser.add_argument("--keyframes", type=int, default=100, help="keyframes for the reintegration test (100)")
+    parser.add_argument("--tour-frames", type=int, default=300, help="frames of the synthetic tour (300)")
+    parser.add_argument("--threads", type=int, default=1, help="torch CPU threads (default: 1)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def reintegration_benchmark(log: LogReader, n_keyframes: int) -> dict[str, Any]:
+    """Time a pose-graph update that moves all of `n_keyframes` keyframes (expects global reintegration)."""
+    memory = SpatialMemory(MemoryConfig.preset("dream"))
+    enc = RandomColourProjection(dim=memory.config.feature_dim)
+    frames = np.unique(np.linspace(0, len(log) - 1, n_keyframes).round().astype(int))
+    for i in frames:
+        f = log.frame(int(i))
+        memory.add_frame(f.color, f.depth, log.intrinsics, f.pose, f.timestamp, enc.encode_image(f.color), True, int(i))
+    angle = np.radians(3.0)
+    correction = np.eye(4)
+    correction[:3, :3] = [[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]]
+    correction[:3, 3] = [0.15, 0.0, 0.0]
+    update = {o.obs_id: correction @ o.pose for o in memory.observations.keyframes()}
+    report = memory.apply_pose_graph_update(update)
+    return {
+        "keyframes": len(update),
+        "branch": report.branch.value,
+        "seconds": round(report.seconds, 3),
+        "voxels_after": len(memory.voxels),
+        "ok": report.branch == RmpBranch.GLOBAL,
+    }
+
+
+def _at(series: Sequence[float], index: int) -> float:
+    return float(series[index]) / MB if series else 0.0
+
+
+def summarise(stats: list[ReplayStats], forward_end: int) -> dict[str, Any]:
+    """Per-preset figures: update times, footprint after the first pass and at the end, growth in the return."""
+    out: dict[str, Any] = {}
+    for st in stats:
+        s = st.summary(series=True)
+        end = len(st.footprint_b) - 1
+        first, last = _at(st.footprint_b, forward_end), _at(st.footprint_b, end)
+        s["footprint_mb"]["after_first_pass"] = round(first, 3)
+        s["footprint_mb"]["return_growth_pct"] = round(100.0 * (last - first) / first, 2) if first else 0.0
+        out[st.preset] = s
+    return out
+
+
+def format_table(result: dict[str, Any]) -> str:
+    """The README table (markdown) and the three headline figures."""
+    rows = [
+        "| preset | frames | update median (ms) | p95 (ms) | footprint after pass 1 (MB) | footprint at end (MB) "
+        "| growth in return pass | voxels | observations | keyframes |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name in ("dream", "dynamem"):
+        s = result["presets"][name]
+        fp = s["footprint_mb"]
+        rows.append(
+            f"| {name} | {s['frames']} | {s['update_ms']['median']:.1f} | {s['update_ms']['p95']:.1f} "
+            f"| {fp['after_first_pass']:.1f} | {fp['final']:.1f} | {fp['return_growth_pct']:+.1f} % "
+            f"| {s['voxels']} | {s['observations']} | {s['keyframes']} |"
+        )
+    r = result["ratio"]
+    g = result["reintegration"]
+    rows += [
+        "",
+        f"footprint dynamem / dream: {r['after_first_pass']:.1f}x after pass 1, {r['final']:.1f}x at the end",
+        f"global reintegration of {g['keyframes']} keyframes after moving all of them: {g['seconds']:.2f} s "
+        f"(branch: {g['branch']})",
+        f"process RSS: {result['rss_mb']['final']:.0f} MB (peak {result['rss_mb']['peak']:.0f} MB)",
+    ]
+    return "\n".join(rows)
+
+
+def run_bench_memory(args: argparse.Namespace) -> int:
+    """Run `dream-bt bench memory`; returns the exit code (2 for bad input)."""
+    torch.set_num_threads(max(1, int(args.threads)))
+    with tempfile.TemporaryDirectory(prefix="dream-bt-tour-") as tmp:
+        try:
+            if args.log_dir is None:
+                from memory.synthetic import write_tour_log
+
+                print(f"rendering a synthetic tour of {args.tour_frames} frames ...", file=sys.stderr)
+                log_dir = write_tour_log(Path(tmp) / "tour", n_frames=args.tour_frames, laps=1.0)
+            else:
+                log_dir = args.log_dir
+            log = LogReader(log_dir)
+            frames = frame_selection(log, 0, args.every, args.max_frames)
+        except (LogFormatError, ValueError) as exc:
+            print(f"dream-bt bench memory: {exc}", file=sys.stderr)
+            return 2
+        sequence = frames if args.no_return else frames + frames[::-1][1:]
+        start = time.perf_counter()
+        stats = replay(log, ["dream", "dynamem"], frames=sequence, progress=not args.no_progress)
+        presets = summarise(stats, len(frames) - 1)
+        reint = reintegration_benchmark(log, args.keyframes)
+        elapsed = time.perf_counter() - start
+    dream, dyn = presets["dream"]["footprint_mb"], presets["dynamem"]["footprint_mb"]
+    result: dict[str, Any] = {
+        "log": str(args.log_dir) if args.log_dir else "synthetic tour",
+        "frames_first_pass": len(frames),
+        "frames_replayed": len(sequence),
+        "presets": presets,
+        "ratio": {
+            "after_first_pass": round(dyn["after_first_pass"] / dream["after_first_pass"], 2),
+            "final": round(dyn["final"] / dream["final"], 2),
+        },
+        "reintegration": reint,
+        "rss_mb": process_rss(),
+        "wall_s": round(elapsed, 1),
+        "torch_threads": torch.get_num_threads(),
+    }
+    print(format_table(result))
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=1))
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """`python -m memory.bench ...` (the same as `dream-bt bench memory ...`)."""
+    parser = argparse.ArgumentParser(prog="dream-bt bench memory", description=__doc__.splitlines()[0])
+    add_bench_memory_arguments(parser)
+    return run_bench_memory(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
