@@ -189,6 +189,7 @@ def cmd_tick(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     """The main job: instruction -> task -> tree -> ticks, in the simulator by default."""
     from dream_bt.builder import build_tree
+    from dream_bt.config import load_config
     from dream_bt.eventlog import EventLog
     from dream_bt.instruction import InstructionError, parse_instruction
     from dream_bt.liveview import LiveView
@@ -200,6 +201,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         task = parse_instruction(args.instruction)
     except InstructionError as exc:
         return _fail(f"dream-bt run: {exc}")
+    config = load_config(args.config)
+    rate = args.rate if args.rate is not None else config.runner.rate_hz
+    max_time = args.max_time if args.max_time is not None else config.runner.max_time_s
+    if rate <= 0:
+        return _fail(f"dream-bt run: the tick rate must be positive, not {rate} Hz")
     library = _load(args.tree, args.nodes)
     registry = _registry_for(library)
     if args.mock:
@@ -242,7 +248,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         env.set(key, value)
     log = EventLog(run_dir / "events.jsonl")
     live = None if args.quiet else LiveView(registry)
-    runner = Runner(tree, rate_hz=args.rate, max_time_s=args.max_time, event_log=log, live=live, realtime=args.realtime)
+    runner = Runner(tree, rate_hz=rate, max_time_s=max_time, event_log=log, live=live, realtime=args.realtime)
     print(
         f"dream-bt: {task.pick!r} -> {task.place!r}; tree {tree.tree_id} from {args.tree}; logs in {run_dir}",
         file=sys.stderr,
@@ -276,6 +282,18 @@ def _draw_quietly(library: Any, registry: Any, output: Path) -> None:
 
 def _slug(text: str) -> str:
     return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")[:40] or "task"
+
+
+# ----------------------------------------------------------------------------------------------- config
+def cmd_config(args: argparse.Namespace) -> int:
+    """Print the configuration (the defaults, or a file's values over them)."""
+    from dream_bt.config import dump_config, load_config
+
+    config = load_config(args.check)
+    if args.check is not None:
+        print(f"{args.check}: OK", file=sys.stderr)
+    sys.stdout.write(dump_config(config))
+    return EXIT_OK
 
 
 # ----------------------------------------------------------------------------------------------- rooms
@@ -357,8 +375,9 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     p.add_argument("--backend", choices=("sim", "ros2", "none"), default="sim", help="where to run (default: sim)")
     p.add_argument("--scene", default="S1", help="the simulator's scene (default: %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="the simulator's seed")
-    p.add_argument("--rate", type=float, default=10.0, help="ticks per second of robot time (default: 10)")
-    p.add_argument("--max-time", type=float, default=900.0, help="robot seconds before giving up (default: 900)")
+    p.add_argument("--rate", type=float, help="ticks per second of robot time (default: the configuration's, 10)")
+    p.add_argument("--max-time", type=float, help="robot seconds before giving up (default: the configuration's)")
+    p.add_argument("--config", type=Path, metavar="FILE", help="a configuration file (see dream-bt config)")
     p.add_argument("--run-dir", type=Path, help="where the logs go (default: runs/<time>-<object>)")
     p.add_argument("--mock", type=Path, metavar="RULES", help="replace nodes by scripted leaves (no robot needed)")
     p.add_argument("--quiet", action="store_true", help="no live view")
@@ -400,6 +419,10 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     p.add_argument("--period-ms", type=float, default=100.0, help="simulated time per tick (default: 100)")
     nodes_option(p)
     p.set_defaults(func=cmd_tick)
+
+    p = sub.add_parser("config", help="print the configuration with the paper's defaults, or check a file")
+    p.add_argument("--check", type=Path, metavar="FILE", help="validate this file and print it over the defaults")
+    p.set_defaults(func=cmd_config)
 
     command = next((a for a in (argv or []) if not a.startswith("-")), None)
     for name, (module, adder, runner, what, help_text) in _ROOM_COMMANDS.items():

@@ -41,7 +41,7 @@ MAX_SCALAR_CHARS = 65536
 _TOP_KEYS = ("BTCPP_format", "main_tree_to_execute", "include", "trees", "nodes_model")
 
 
-def _prescan(text: str, path: Path | None) -> None:
+def prescan_yaml(text: str, path: Path | None) -> None:
     """Refuse hostile YAML from the event stream alone, before anything is built from it."""
     depth = 0
     try:
@@ -80,7 +80,7 @@ def read_yaml(text: str, path: Path | None = None) -> TreeDocument:
     """
     if len(text) > MAX_FILE_BYTES:
         raise TreeFileError(f"the file is larger than {MAX_FILE_BYTES} bytes", SourceLocation(path, None))
-    _prescan(text, path)
+    prescan_yaml(text, path)
     node = yaml.compose(text, Loader=yaml.SafeLoader)
     reader = _Reader(path)
     if node is None:
