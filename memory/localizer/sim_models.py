@@ -1,0 +1,307 @@
+"""Simulated perception models for the simulator: SIMULATED, not learned, and built to fail like real ones.
+
+They see only what a rendered frame carries: the colour, depth and pose of the stored image, and the frame's
+instance-id image with the instance → label table that the simulator renders with it (`RenderedFrames`). They
+never read the world state (object poses, what exists where).
+
+- `SimImageEncoder`: each patch's feature is the text embedding (from a real text encoder, MiniLM here) of the
+  label most of its pixels show, plus Gaussian noise, normalised. Retrieval therefore confuses what embeds alike
+  (MiniLM puts red, green and yellow pepper at cosine 0.8; the bowls at 0.8; the mugs at 0.77) and small objects
+  vanish into the patch of what surrounds them.
+- `SimDetector`: boxes for every instance in view whose label embeds close to the query (cosine at least
+  `min_similarity`); the score is the similarity scaled down with distance and with visibility (pixels in view,
+  truncation at the image border), plus noise; a box is missed with a probability that grows with distance and
+  occlusion. So a nearer, fully visible look-alike can outscore the queried object.
+- `SimVerifier`: judges from the true label of the instance in the box's centre, wrong with probability
+  `error_rate`, malformed with probability `malformed_rate`, and answers in the mLLM's text format (parsed by
+  the same strict parser as the real client).
+
+All randomness is seeded by (seed, image id, query, ...), so results do not depend on call order.
+"""
+
+from __future__ import annotations
+
+import re
+import zlib
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from memory.features import FeatureMap
+from memory.localizer.interfaces import Detection, ImageView, TextEncoder, Verdict, clip_box
+from memory.localizer.verifier_client import parse_answer
+
+
+def _rng(*parts: object) -> np.random.Generator:
+    return np.random.default_rng(zlib.crc32("|".join(str(p) for p in parts).encode()))
+
+
+def normalise_label(text: str) -> str:
+    """Lower case, single spaces, no trailing instance number: "Table_2" → "table", "a hot dog" → "hot dog"."""
+    t = re.sub(r"[_\s]+", " ", text.strip().lower())
+    t = re.sub(r"\s*\d+$", "", t)
+    return re.sub(r"^(a|an|the)\s+", "", t)
+
+
+class RenderedFrames:
+    """The instance-id images of rendered frames, by image id, and the instance → label table.
+
+    This is the simulator's render output that the simulated models may read (a real robot has no such image). The
+    bench adds each frame as it stores it in the memory and may forget frames the memory dropped.
+
+    Args:
+        labels: instance id → label ("hot dog", "table", "floor"); ids not in it show nothing.
+    """
+
+    def __init__(self, labels: Mapping[int, str]) -> None:
+        self.labels = {int(k): str(v) for k, v in labels.items()}
+        self._frames: dict[int, np.ndarray] = {}
+
+    def add(self, image_id: int, instance: np.ndarray) -> None:
+        """Keep the (H, W) instance-id image of a frame."""
+        self._frames[int(image_id)] = np.ascontiguousarray(instance, dtype=np.uint16)
+
+    def get(self, image_id: int) -> np.ndarray:
+        """The instance-id image of a frame.
+
+        Raises:
+            KeyError: if the frame was never added or was forgotten.
+        """
+        try:
+            return self._frames[int(image_id)]
+        except KeyError:
+            msg = f"no rendered frame {image_id}: the simulated models see only frames they were given"
+            raise KeyError(msg) from None
+
+    def forget(self, image_ids: Iterable[int]) -> None:
+        """Drop frames (e.g. those the memory no longer stores an image of)."""
+        for i in image_ids:
+            self._frames.pop(int(i), None)
+
+    def ids(self) -> list[int]:
+        """The ids kept."""
+        return list(self._frames)
+
+    def instance_image(self, image: ImageView) -> np.ndarray:
+        """The instance image of `image`, at its size (nearest-neighbour resize if the sizes differ)."""
+        inst = self.get(image.image_id)
+        h, w = image.shape
+        if inst.shape != (h, w):
+            inst = cv2.resize(inst, (w, h), interpolation=cv2.INTER_NEAREST)
+        return inst
+
+
+class _LabelEmbeddings:
+    """Text embeddings of the instance labels, by instance id (row 0 and unlabelled ids: zero)."""
+
+    def __init__(self, encoder: TextEncoder, labels: Mapping[int, str]) -> None:
+        self.encoder = encoder
+        n = max(labels, default=0) + 1
+        self.table = np.zeros((n, encoder.dim), np.float32)
+        ids = sorted(labels)
+        if ids:
+            self.table[ids] = encoder.encode([labels[i] for i in ids])
+
+    def similarity(self, query: str) -> np.ndarray:
+        """Cosine of each instance's label embedding with the query's."""
+        q = self.encoder.encode([query])[0]
+        return self.table @ q
+
+
+class SimImageEncoder:
+    """SIMULATED image encoder: per patch, the text embedding of the majority label plus Gaussian noise.
+
+    Args:
+        text_encoder: the real text encoder whose space the features live in.
+        frames: the rendered frames (instance-id images and labels).
+        patch: patch edge in pixels.
+        noise: standard deviation of the noise per feature dimension (before normalisation; 0.05 at 384-d is a
+            noise vector of about the embedding's length).
+        seed: noise seed (combined with the image id).
+    """
+
+    def __init__(
+        self, text_encoder: TextEncoder, frames: RenderedFrames, patch: int = 10, noise: float = 0.05, seed: int = 0
+    ) -> None:
+        if patch < 1 or noise < 0:
+            raise ValueError(f"SimImageEncoder needs patch ≥ 1 and noise ≥ 0; got patch={patch}, noise={noise}")
+        self.frames = frames
+        self.patch = patch
+        self.noise = noise
+        self.seed = seed
+        self._emb = _LabelEmbeddings(text_encoder, frames.labels)
+
+    @property
+    def dim(self) -> int:
+        """The text encoder's dimension."""
+        return int(self._emb.table.shape[1])
+
+    def majority_labels(self, image: ImageView) -> np.ndarray:
+        """(gh, gw) instance id most pixels of each patch show (0: nothing)."""
+        inst = self.frames.instance_image(image).astype(np.int64)
+        h, w = inst.shape
+        p = self.patch
+        gh, gw = -(-h // p), -(-w // p)
+        n_ids = self._emb.table.shape[0]
+        inst = np.where(inst < n_ids, inst, 0)
+        padded = np.zeros((gh * p, gw * p), np.int64)
+        padded[:h, :w] = inst
+        cells = padded.reshape(gh, p, gw, p).transpose(0, 2, 1, 3).reshape(gh * gw, p * p)
+        counts = np.zeros((gh * gw, n_ids), np.int32)
+        np.add.at(counts, (np.repeat(np.arange(gh * gw), p * p), cells.reshape(-1)), 1)
+        counts[:, 0] = 0  # nothing hit: only when nothing else is in the patch
+        return np.argmax(counts, axis=1).reshape(gh, gw)
+
+    def encode_patches(self, image: ImageView) -> FeatureMap:
+        """The patch feature map of a rendered frame."""
+        ids = self.majority_labels(image)
+        feats = self._emb.table[ids]
+        if self.noise > 0:
+            feats = feats + _rng("encoder", self.seed, image.image_id).normal(0.0, self.noise, feats.shape).astype(
+                np.float32
+            )
+        feats /= np.linalg.norm(feats, axis=-1, keepdims=True) + 1e-12
+        return FeatureMap(feats.astype(np.float32), image.shape)
+
+
+@dataclass(frozen=True)
+class SimDetectorConfig:
+    """How the simulated detector scores and misses.
+
+    Attributes:
+        min_similarity: labels whose embedding's cosine with the query is below this are never proposed.
+        near_m: no distance penalty up to this depth.
+        decay_m: the score falls by exp(-(d - near_m) / decay_m) beyond it.
+        full_view_fraction: an instance covering this fraction of the image counts as fully visible; smaller
+            (farther, occluded, truncated) ones count as partly visible.
+        score_noise: standard deviation of the score noise.
+        miss_base, miss_per_m, miss_hidden: miss probability = base + per_m (d - near_m)+ + hidden (1 - visibility).
+        min_pixels: instances with fewer pixels in view are never detected.
+    """
+
+    min_similarity: float = 0.5
+    near_m: float = 1.0
+    decay_m: float = 4.0
+    full_view_fraction: float = 0.004
+    score_noise: float = 0.05
+    miss_base: float = 0.03
+    miss_per_m: float = 0.08
+    miss_hidden: float = 0.35
+    min_pixels: int = 6
+
+
+class SimDetector:
+    """SIMULATED open-vocabulary detector: proposes look-alikes, scores them by similarity, distance and visibility.
+
+    Args:
+        text_encoder: the real text encoder that decides what "looks alike" (label embeddings).
+        frames: the rendered frames.
+        config: scoring and miss parameters.
+        seed: seed (combined with image id, query and instance).
+    """
+
+    def __init__(
+        self,
+        text_encoder: TextEncoder,
+        frames: RenderedFrames,
+        config: SimDetectorConfig | None = None,
+        seed: int = 0,
+    ) -> None:
+        self.frames = frames
+        self.config = config or SimDetectorConfig()
+        self.seed = seed
+        self._emb = _LabelEmbeddings(text_encoder, frames.labels)
+
+    def visibility(self, npix: int, box: tuple[float, float, float, float], shape: tuple[int, int]) -> float:
+        """How visible an instance is, in [0, 1]: pixel share of the image against `full_view_fraction`, times 0.6
+        if it is cut by the image border."""
+        h, w = shape
+        vis = min(1.0, npix / (self.config.full_view_fraction * h * w))
+        x0, y0, x1, y1 = box
+        if x0 <= 0 or y0 <= 0 or x1 >= w or y1 >= h:
+            vis *= 0.6
+        return vis
+
+    def detect(self, image: ImageView, query: str) -> list[Detection]:
+        """Boxes for the look-alikes of `query` in view, best first."""
+        cfg = self.config
+        inst = self.frames.instance_image(image)
+        sims = self._emb.similarity(normalise_label(query))
+        h, w = inst.shape
+        ids, counts = np.unique(inst, return_counts=True)
+        out: list[Detection] = []
+        for iid, npix in zip(ids.tolist(), counts.tolist(), strict=True):
+            if iid == 0 or iid >= sims.size or sims[iid] < cfg.min_similarity or npix < cfg.min_pixels:
+                continue
+            rows, cols = np.nonzero(inst == iid)
+            box = (float(cols.min()), float(rows.min()), float(cols.max() + 1), float(rows.max() + 1))
+            depth = None
+            if image.depth is not None:
+                d = image.depth[rows, cols]
+                d = d[(d > 0) & np.isfinite(d)]
+                depth = float(np.median(d)) if d.size else None
+            dist = depth if depth is not None else 3.0
+            vis = self.visibility(npix, box, (h, w))
+            rng = _rng("detector", self.seed, image.image_id, normalise_label(query), iid)
+            far = max(0.0, dist - cfg.near_m)
+            p_miss = min(0.95, cfg.miss_base + cfg.miss_per_m * far + cfg.miss_hidden * (1.0 - vis))
+            if rng.random() < p_miss:
+                continue
+            score = float(sims[iid]) * float(np.exp(-far / cfg.decay_m)) * (0.5 + 0.5 * vis)
+            score = float(np.clip(score + rng.normal(0.0, cfg.score_noise), 0.0, 1.0))
+            jitter = rng.normal(0.0, 0.05, 4) * np.array([box[2] - box[0], box[3] - box[1]] * 2)
+            out.append(Detection(clip_box(np.asarray(box) + jitter, (h, w)), score, query))
+        return sorted(out, key=lambda d: -d.score)
+
+
+class SimVerifier:
+    """SIMULATED mLLM verifier: the true label of what the box's centre shows, with errors and malformed answers.
+
+    Args:
+        frames: the rendered frames.
+        error_rate: probability that the judgement is the wrong one.
+        malformed_rate: probability that the answer lacks a parsable `Answer:` line.
+        seed: seed (combined with image id, query and box).
+    """
+
+    def __init__(self, frames: RenderedFrames, error_rate: float = 0.05, malformed_rate: float = 0.0, seed: int = 0):
+        if not (0.0 <= error_rate <= 1.0 and 0.0 <= malformed_rate <= 1.0):
+            raise ValueError(
+                f"SimVerifier rates must lie in [0, 1]; got error_rate={error_rate}, malformed_rate={malformed_rate}"
+            )
+        self.frames = frames
+        self.error_rate = error_rate
+        self.malformed_rate = malformed_rate
+        self.seed = seed
+
+    def seen_label(self, image: ImageView, box: tuple[float, float, float, float]) -> str:
+        """The label most pixels of the box's central half show ("" for nothing)."""
+        inst = self.frames.instance_image(image)
+        x0, y0, x1, y1 = clip_box(box, inst.shape)
+        qx, qy = (x1 - x0) / 4.0, (y1 - y0) / 4.0
+        r0, r1 = int(y0 + qy), max(int(np.ceil(y1 - qy)), int(y0 + qy) + 1)
+        c0, c1 = int(x0 + qx), max(int(np.ceil(x1 - qx)), int(x0 + qx) + 1)
+        region = inst[r0:r1, c0:c1].reshape(-1)
+        region = region[region > 0]
+        if region.size == 0:
+            return ""
+        ids, counts = np.unique(region, return_counts=True)
+        return self.frames.labels.get(int(ids[np.argmax(counts)]), "")
+
+    def verify(self, image: ImageView, box: tuple[float, float, float, float], query: str) -> Verdict:
+        """A caption and `Answer: True/False`, parsed strictly."""
+        seen = self.seen_label(image, box)
+        truth = bool(seen) and normalise_label(seen) == normalise_label(query)
+        rng = _rng("verifier", self.seed, image.image_id, normalise_label(query), *(round(v) for v in box))
+        wrong = rng.random() < self.error_rate
+        malformed = rng.random() < self.malformed_rate
+        answer = truth != wrong
+        what = f"a {seen}" if seen else "nothing recognisable"
+        if wrong:
+            caption = f"The box seems to show a {query}." if answer else f"The box shows {what}, not clearly a {query}."
+        else:
+            caption = f"The box shows {what}."
+        text = caption if malformed else f"{caption}\nAnswer: {answer}"
+        return parse_answer(text)

@@ -1,0 +1,420 @@
+"""Scripted tours of the simulator's scenes, recorded into a memory (the paper's log-and-replay trajectories).
+
+The paper teleoperated the robot through each scene and replayed the recorded RGB-D and pose stream into the
+memory. Here a script stands in for the operator: it plans on the scene's floor plan (the operator sees the room),
+visits one viewpoint per piece of furniture that holds objects, faces it, tilts the wrist camera towards the
+objects and pans the base, and drives between viewpoints on a grid path. Steering uses the true base pose (as the
+operator's eyes would); the frames go into the memory with SLAM's estimated poses, keyframe flags and pose-graph
+updates, exactly as on the robot.
+
+Simplifications: paths keep 0.46 m of clearance (the base's circumscribed radius), so that the base may turn
+anywhere; passages narrower than 0.92 m (S3's tight spots, S4's doors) are not driven through, and what lies
+behind them is seen only from afar or not at all. The human never moves anything during a tour.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from drivers.interfaces import CollisionStop, JointTrajectory
+from drivers.sim.geometry import Rect
+from drivers.sim.scene import HumanSpec
+from drivers.sim.simulator import Simulator, make_sim
+from memory.config import MemoryConfig
+from memory.localizer.interfaces import ImageEncoder, ImageView
+from memory.localizer.sim_models import RenderedFrames, normalise_label
+from memory.spatial_memory import SpatialMemory
+
+# wrist pitch (joint 5, rad) → camera pitch below the horizon (deg), from the robot model at LOOK_AHEAD
+_PITCH_TABLE = ((0.3, -6.3), (0.5, 5.2), (0.7, 16.7), (0.9, 28.1), (1.11, 40.2))
+
+
+@dataclass(frozen=True)
+class TourConfig:
+    """How a scripted tour drives and records.
+
+    Attributes:
+        width, height: camera resolution (the D435i intrinsics scaled).
+        cell_m: grid cell of the path planner.
+        clearance_m: distance kept from every obstacle footprint.
+        standoff_m: preferred distance from a viewpoint to the objects it looks at.
+        pan_deg: the base pans ±this at each viewpoint.
+        pan_speed: base turn rate while panning (rad/s).
+        record_hz: frames recorded per second at viewpoints (5 Hz: SLAM's rate in the paper).
+        travel_record_s: one frame every this many seconds while driving between viewpoints.
+        speed: driving speed (m/s).
+        max_viewpoints: visit at most this many viewpoints (None: all).
+    """
+
+    width: int = 320
+    height: int = 240
+    cell_m: float = 0.1
+    clearance_m: float = 0.46
+    standoff_m: float = 1.1
+    pan_deg: float = 30.0
+    pan_speed: float = 0.6
+    record_hz: float = 5.0
+    travel_record_s: float = 2.0
+    speed: float = 0.6
+    max_viewpoints: int | None = None
+
+
+@dataclass
+class Viewpoint:
+    """Where the tour stops: a base position, the point it looks at, and the objects meant to be seen."""
+
+    x: float
+    y: float
+    target: tuple[float, float, float]
+    support: str
+    objects: list[str]
+
+
+@dataclass
+class TourRecord:
+    """A recorded tour: the memory, the rendered frames for the simulated models, and the truth for scoring.
+
+    Attributes:
+        scene: the scene name.
+        sim: the simulator (its ground truth is for scoring only).
+        memory: the memory built from the recorded frames with SLAM poses.
+        frames: instance-id images of the recorded frames (for the simulated models).
+        true_poses: frame id → true camera pose (scoring only).
+        viewpoints: the viewpoints visited.
+        n_frames: frames recorded.
+        seen_pixels: object name → pixels it covered over all recorded frames (what the tour showed).
+        collisions: base collisions during the tour.
+    """
+
+    scene: str
+    sim: Simulator
+    memory: SpatialMemory
+    frames: RenderedFrames
+    true_poses: dict[int, np.ndarray] = field(default_factory=dict)
+    viewpoints: list[Viewpoint] = field(default_factory=list)
+    n_frames: int = 0
+    seen_pixels: dict[str, int] = field(default_factory=dict)
+    collisions: int = 0
+
+
+def instance_labels(sim: Simulator) -> dict[int, str]:
+    """Instance id → label as a detector vocabulary would name it ("table_2" → "table", "wall_3" → "wall")."""
+    return {i: normalise_label(name) for i, name in sim.ground_truth.instances().items()}
+
+
+def _rect_distance(rects: list[Rect], xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    out = np.full(xs.shape, np.inf)
+    for r in rects:
+        c, s = math.cos(r.yaw), math.sin(r.yaw)
+        dx, dy = xs - r.cx, ys - r.cy
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        ex, ey = np.maximum(np.abs(lx) - r.hx, 0.0), np.maximum(np.abs(ly) - r.hy, 0.0)
+        out = np.minimum(out, np.hypot(ex, ey))
+    return out
+
+
+class FloorPlan:
+    """A clearance grid of the scene's floor and shortest paths on it."""
+
+    def __init__(self, sim: Simulator, cell: float, clearance: float) -> None:
+        w, h = sim.scene.size
+        self.cell = cell
+        self.nx, self.ny = math.ceil(w / cell), math.ceil(h / cell)
+        xs = (np.arange(self.nx) + 0.5) * cell
+        ys = (np.arange(self.ny) + 0.5) * cell
+        self.gx, self.gy = np.meshgrid(xs, ys, indexing="ij")
+        self.clear = _rect_distance(list(sim.world.obstacle_rects), self.gx, self.gy)
+        self.free = self.clear >= clearance
+        start = sim.ground_truth.base_pose()
+        self.start_cell = self.nearest_free(start.x, start.y)
+        self.dist = self._bfs(self.start_cell)
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]:
+        return min(self.nx - 1, max(0, int(x / self.cell))), min(self.ny - 1, max(0, int(y / self.cell)))
+
+    def centre(self, c: tuple[int, int]) -> tuple[float, float]:
+        return (c[0] + 0.5) * self.cell, (c[1] + 0.5) * self.cell
+
+    def nearest_free(self, x: float, y: float) -> tuple[int, int]:
+        d = np.where(self.free, np.hypot(self.gx - x, self.gy - y), np.inf)
+        i = int(np.argmin(d))
+        return i // self.ny, i % self.ny
+
+    def _neighbours(self, c: tuple[int, int]) -> list[tuple[tuple[int, int], float]]:
+        out = []
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                if dx == 0 and dy == 0:
+                    continue
+                n = (c[0] + dx, c[1] + dy)
+                if 0 <= n[0] < self.nx and 0 <= n[1] < self.ny and self.free[n]:
+                    out.append((n, math.hypot(dx, dy)))
+        return out
+
+    def _bfs(self, start: tuple[int, int]) -> np.ndarray:
+        dist = np.full((self.nx, self.ny), np.inf)
+        dist[start] = 0.0
+        heap = [(0.0, start)]
+        while heap:
+            d, c = heapq.heappop(heap)
+            if d > dist[c]:
+                continue
+            for n, step in self._neighbours(c):
+                if d + step < dist[n]:
+                    dist[n] = d + step
+                    heapq.heappush(heap, (d + step, n))
+        return dist
+
+    def path(self, a: tuple[int, int], b: tuple[int, int]) -> list[tuple[float, float]]:
+        """A* from cell a to cell b (8-connected, a small cost for low clearance); [] if unreachable."""
+        g = {a: 0.0}
+        came: dict[tuple[int, int], tuple[int, int]] = {}
+        heap = [(0.0, a)]
+        while heap:
+            _, c = heapq.heappop(heap)
+            if c == b:
+                cells = [c]
+                while cells[-1] in came:
+                    cells.append(came[cells[-1]])
+                return [self.centre(x) for x in reversed(cells)]
+            for n, step in self._neighbours(c):
+                cost = g[c] + step * (1.0 + 0.5 / (1.0 + 10.0 * float(self.clear[n])))
+                if cost < g.get(n, np.inf):
+                    g[n] = cost
+                    came[n] = c
+                    h = math.hypot(n[0] - b[0], n[1] - b[1])
+                    heapq.heappush(heap, (cost + h, n))
+        return []
+
+
+def _wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def _pitch_for(down_deg: float) -> float:
+    js = [j for j, _ in _PITCH_TABLE]
+    ds = [d for _, d in _PITCH_TABLE]
+    return float(np.interp(down_deg, ds, js))
+
+
+def plan_viewpoints(sim: Simulator, plan: FloorPlan, cfg: TourConfig) -> list[Viewpoint]:
+    """One viewpoint per supporting piece of furniture (and the floor groups), reachable from the start."""
+    groups: dict[str, list[str]] = {}
+    for o in sim.scene.objects:
+        groups.setdefault(o.on if o.on in sim.scene.furniture_by_name else f"floor:{o.name}", []).append(o.name)
+    # containers hold objects: group an object on a container with what the container stands on
+    by_name = {o.name: o for o in sim.scene.objects}
+    for key in list(groups):
+        if key in by_name:
+            groups.setdefault(by_name[key].on, []).extend(groups.pop(key))
+    out: list[Viewpoint] = []
+    reach = np.isfinite(plan.dist)
+    for support, names in groups.items():
+        pts = np.array([sim.ground_truth.object_pose(n)[:3, 3] for n in names])
+        target = pts.mean(axis=0)
+        d = np.hypot(plan.gx - target[0], plan.gy - target[1])
+        score = np.abs(d - cfg.standoff_m)
+        furn = sim.scene.furniture_by_name.get(support)
+        if furn is not None and furn.type == "shelf":  # look into the open side (local -y)
+            c, s = math.cos(furn.pose.theta), math.sin(furn.pose.theta)
+            ly = -s * (plan.gx - furn.pose.x) + c * (plan.gy - furn.pose.y)
+            score = np.where(ly < 0, score, np.inf)
+        score = np.where(reach & (d > 0.6), score, np.inf)
+        if not np.isfinite(score).any():
+            continue
+        i = int(np.argmin(score))
+        x, y = plan.centre((i // plan.ny, i % plan.ny))
+        out.append(Viewpoint(x, y, (float(target[0]), float(target[1]), float(target[2])), support, names))
+    return out
+
+
+def _order(plan: FloorPlan, vps: list[Viewpoint]) -> list[Viewpoint]:
+    """Greedy nearest-first order from the start (straight-line distance between viewpoints)."""
+    left = list(vps)
+    x, y = plan.centre(plan.start_cell)
+    out = []
+    while left:
+        nxt = min(left, key=lambda v: math.hypot(v.x - x, v.y - y))
+        left.remove(nxt)
+        out.append(nxt)
+        x, y = nxt.x, nxt.y
+    return out
+
+
+class TourDriver:
+    """Drives a simulator along a tour and records frames into a memory."""
+
+    def __init__(self, record: TourRecord, encoder: ImageEncoder, cfg: TourConfig) -> None:
+        self.r = record
+        self.sim = record.sim
+        self.encoder = encoder
+        self.cfg = cfg
+        self._last_travel_record = -1e9
+        self._labels = record.frames.labels
+
+    # ------------------------------------------------------------ recording
+    def record(self) -> None:
+        """Store the newest frame with SLAM's pose and apply the pose-graph updates published so far."""
+        sim, r = self.sim, self.r
+        slam = sim.robot.slam
+        for upd in slam.poll_updates():
+            r.memory.apply_pose_graph_update(upd.poses)
+        frame = sim.robot.camera.latest_frame()
+        if frame.frame_id in r.true_poses:
+            return
+        est = slam.estimate(frame.frame_id)
+        inst = sim.ground_truth.instance_ids(frame.frame_id)
+        r.true_poses[frame.frame_id] = sim.ground_truth.camera_pose(frame.frame_id)
+        r.frames.add(frame.frame_id, inst)
+        view = ImageView(frame.frame_id, frame.color, frame.depth, frame.K, est.T_map_camera)
+        feats = self.encoder.encode_patches(view)
+        r.memory.add_frame(
+            frame.color,
+            frame.depth,
+            frame.K,
+            est.T_map_camera,
+            frame.stamp,
+            feats,
+            is_keyframe=est.is_keyframe,
+            obs_id=frame.frame_id,
+        )
+        r.n_frames += 1
+        ids, counts = np.unique(inst, return_counts=True)
+        for iid, n in zip(ids.tolist(), counts.tolist(), strict=True):
+            label = self._labels.get(iid)
+            if label is not None:
+                r.seen_pixels[label] = r.seen_pixels.get(label, 0) + int(n)
+        # the simulated models only need frames whose image the memory still stores
+        stored = {o.obs_id for o in r.memory.observations if o.color_jpeg is not None}
+        r.frames.forget([i for i in r.frames.ids() if i not in stored])
+
+    # ------------------------------------------------------------ motion
+    def _command(self, vx: float, vy: float, wz: float) -> None:
+        try:
+            self.sim.robot.base.set_velocity(vx, vy, wz)
+        except CollisionStop:
+            self.r.collisions += 1
+
+    def _step(self, dt: float, travelling: bool) -> None:
+        self.sim.step(dt)
+        if travelling and self.sim.time - self._last_travel_record >= self.cfg.travel_record_s:
+            self._last_travel_record = self.sim.time
+            self.record()
+
+    def drive(self, path: list[tuple[float, float]], heading: float) -> None:
+        """Follow a path (pure pursuit on the true pose), turning towards `heading` on the way."""
+        cfg = self.cfg
+        gt = self.sim.ground_truth
+        i = 0
+        t_end = self.sim.time + 10.0 + 4.0 * len(path) * cfg.cell_m / cfg.speed
+        while i < len(path) and self.sim.time < t_end:
+            p = gt.base_pose()
+            while i < len(path) - 1 and math.hypot(path[i][0] - p.x, path[i][1] - p.y) < 0.3:
+                i += 1
+            gx, gy = path[i]
+            dx, dy = gx - p.x, gy - p.y
+            d = math.hypot(dx, dy)
+            if i == len(path) - 1 and d < 0.05:
+                break
+            v = min(cfg.speed, 1.5 * d) if i == len(path) - 1 else cfg.speed
+            c, s = math.cos(p.theta), math.sin(p.theta)
+            wx, wy = v * dx / max(d, 1e-9), v * dy / max(d, 1e-9)
+            dth = _wrap(heading - p.theta)
+            self._command(c * wx + s * wy, -s * wx + c * wy, float(np.clip(1.5 * dth, -0.8, 0.8)))
+            self._step(0.1, travelling=True)
+        self.sim.robot.base.stop()
+
+    def turn_to(self, heading: float) -> None:
+        """Turn in place to a heading."""
+        gt = self.sim.ground_truth
+        t_end = self.sim.time + 8.0
+        while self.sim.time < t_end:
+            dth = _wrap(heading - gt.base_pose().theta)
+            if abs(dth) < math.radians(2):
+                break
+            self._command(0.0, 0.0, float(np.clip(2.0 * dth, -0.8, 0.8)))
+            self._step(0.1, travelling=False)
+        self.sim.robot.base.stop()
+        self.sim.step(0.2)
+
+    def set_pitch(self, joint5: float) -> None:
+        """Move the wrist pitch joint (the camera's tilt) and wait for it."""
+        arm = self.sim.robot.arm
+        q0 = arm.joint_state().positions
+        q1 = q0.copy()
+        q1[4] = joint5
+        if abs(q1[4] - q0[4]) < 1e-3:
+            return
+        dur = max(0.4, abs(q1[4] - q0[4]) / 1.0)
+        arm.execute(JointTrajectory(np.array([0.0, dur]), np.stack([q0, q1])))
+        self.sim.step(dur + 0.1)
+
+    def pan(self, centre: float) -> None:
+        """Pan the base ±pan_deg around a heading, recording at `record_hz`."""
+        cfg = self.cfg
+        half = math.radians(cfg.pan_deg)
+        self.turn_to(centre - half)
+        self.record()
+        dt = 1.0 / cfg.record_hz
+        gt = self.sim.ground_truth
+        t_end = self.sim.time + 2 * half / cfg.pan_speed + 3.0
+        while self.sim.time < t_end:
+            dth = _wrap(centre + half - gt.base_pose().theta)
+            if dth < math.radians(2):
+                break
+            self._command(0.0, 0.0, cfg.pan_speed)
+            self.sim.step(dt)
+            self.record()
+        self.sim.robot.base.stop()
+
+
+def record_tour(
+    scene: str,
+    encoder_factory: Callable[[RenderedFrames], ImageEncoder],
+    seed: int = 0,
+    cfg: TourConfig | None = None,
+    memory_config: MemoryConfig | None = None,
+) -> TourRecord:
+    """Drive the scripted tour of a scene and build its memory.
+
+    Args:
+        scene: "S1".."S4" or a scene path.
+        encoder_factory: builds the image encoder from the rendered-frame store (the simulated encoder reads it).
+        seed: the simulator's seed (SLAM drift, depth noise).
+        cfg: tour parameters.
+        memory_config: the memory's configuration (its `feature_dim` must be the encoder's).
+    """
+    cfg = cfg or TourConfig()
+    sim = make_sim(scene, seed=seed, width=cfg.width, height=cfg.height, human=HumanSpec(mode="never"))
+    frames = RenderedFrames(instance_labels(sim))
+    encoder = encoder_factory(frames)
+    mem_cfg = memory_config or MemoryConfig(feature_dim=encoder.dim)
+    record = TourRecord(sim.scene.name, sim, SpatialMemory(mem_cfg), frames)
+    plan = FloorPlan(sim, cfg.cell_m, cfg.clearance_m)
+    vps = _order(plan, plan_viewpoints(sim, plan, cfg))
+    if cfg.max_viewpoints is not None:
+        vps = vps[: cfg.max_viewpoints]
+    driver = TourDriver(record, encoder, cfg)
+    driver.record()
+    here = plan.start_cell
+    cam_h = 0.9
+    for vp in vps:
+        goal = plan.cell_of(vp.x, vp.y)
+        path = plan.path(plan.nearest_free(*plan.centre(here)), goal)
+        if not path:
+            continue
+        heading = math.atan2(vp.target[1] - vp.y, vp.target[0] - vp.x)
+        driver.drive(path, heading)
+        p = sim.ground_truth.base_pose()
+        here = plan.cell_of(p.x, p.y)
+        dist = max(0.3, math.hypot(vp.target[0] - p.x, vp.target[1] - p.y) - 0.3)
+        down = math.degrees(math.atan2(cam_h - vp.target[2], dist))
+        driver.set_pitch(_pitch_for(down))
+        driver.pan(math.atan2(vp.target[1] - p.y, vp.target[0] - p.x))
+        record.viewpoints.append(vp)
+    return record
