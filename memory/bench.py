@@ -45,8 +45,8 @@ def add_bench_memory_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def reintegration_benchmark(log: LogReader, n_keyframes: int) -> dict[str, Any]:
-    """Time a pose-graph update that moves all of `n_keyframes` keyframes (expects global reintegration)."""
+def reintegration_benchmark(log: LogReader, n_keyframes: int, repeats: int = 3) -> dict[str, Any]:
+    """Time pose-graph updates that move all of `n_keyframes` keyframes (global reintegration; median of runs)."""
     memory = SpatialMemory(MemoryConfig.preset("dream"))
     enc = RandomColourProjection(dim=memory.config.feature_dim)
     frames = np.unique(np.linspace(0, len(log) - 1, n_keyframes).round().astype(int))
@@ -57,14 +57,19 @@ def reintegration_benchmark(log: LogReader, n_keyframes: int) -> dict[str, Any]:
     correction = np.eye(4)
     correction[:3, :3] = [[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]]
     correction[:3, 3] = [0.15, 0.0, 0.0]
-    update = {o.obs_id: correction @ o.pose for o in memory.observations.keyframes()}
-    report = memory.apply_pose_graph_update(update)
+    seconds, branches = [], []
+    for _ in range(repeats):  # each update moves every keyframe again: global reintegration each time
+        update = {o.obs_id: correction @ o.pose for o in memory.observations.keyframes()}
+        report = memory.apply_pose_graph_update(update)
+        seconds.append(report.seconds)
+        branches.append(report.branch)
     return {
         "keyframes": len(update),
-        "branch": report.branch.value,
-        "seconds": round(report.seconds, 3),
+        "branch": branches[0].value,
+        "seconds": round(float(np.median(seconds)), 3),
+        "seconds_all": [round(s, 3) for s in seconds],
         "voxels_after": len(memory.voxels),
-        "ok": report.branch == RmpBranch.GLOBAL,
+        "ok": all(b == RmpBranch.GLOBAL for b in branches),
     }
 
 
@@ -105,8 +110,8 @@ def format_table(result: dict[str, Any]) -> str:
     rows += [
         "",
         f"footprint dynamem / dream: {r['after_first_pass']:.1f}x after pass 1, {r['final']:.1f}x at the end",
-        f"global reintegration of {g['keyframes']} keyframes after moving all of them: {g['seconds']:.2f} s "
-        f"(branch: {g['branch']})",
+        f"global reintegration of {g['keyframes']} keyframes after moving all of them: {g['seconds']:.2f} s median "
+        f"of {len(g['seconds_all'])} (branch: {g['branch']})",
         f"process RSS: {result['rss_mb']['final']:.0f} MB (peak {result['rss_mb']['peak']:.0f} MB)",
     ]
     return "\n".join(rows)

@@ -43,8 +43,9 @@ class MemoryConfig:
         prune: whether the observation history is bounded by `l_mc` and `l_k`.
         retain_all_features: keep the feature map of every observation (DynaMem) instead of only keyframes' and the
             last `w_rt` observations'.
-        retain_all_images: keep the colour image of every observation; when False, older non-keyframes keep only
-            geometry (pose, intrinsics, time and their depth image).
+        retain_all_images: keep the colour image of every observation; when False, older non-keyframes drop it.
+        retain_old_depth: keep the depth image of older non-keyframes; when False they keep only their pose,
+            intrinsics and time (nothing reads their depth again: RMP reintegrates keyframes only).
         feature_dim: length of a semantic feature (1152 for SigLIP so400m).
         feature_dtype: storage type of voxel and observation features ("float16" or "float32").
         jpeg_quality: quality of the stored colour JPEGs.
@@ -72,6 +73,7 @@ class MemoryConfig:
     prune: bool = True
     retain_all_features: bool = False
     retain_all_images: bool = False
+    retain_old_depth: bool = False
     feature_dim: int = 1152
     feature_dtype: str = "float16"
     jpeg_quality: int = 90
@@ -132,7 +134,7 @@ class MemoryConfig:
         if name == "dream":
             base = cls()
         elif name == "dynamem":
-            base = cls(rmp=False, prune=False, retain_all_features=True, retain_all_images=True)
+            base = cls(rmp=False, prune=False, retain_all_features=True, retain_all_images=True, retain_old_depth=True)
         else:
             raise MemoryConfigError(f"unknown memory preset {name!r}; expected one of {', '.join(PRESETS)}")
         try:

@@ -3,8 +3,8 @@
 Payloads are kept compressed: colour as JPEG, depth as 16-bit PNG in millimetres at the integration stride, and
 the per-patch feature map in the storage dtype. Retention (DREAM Sec. III-A, keyframe-guided pruning):
 
-- features are kept only for keyframes and the last `w_rt` observations; older non-keyframes keep geometry only
-  (pose, intrinsics, time, depth) and drop their colour too unless `retain_all_images`;
+- features are kept only for keyframes and the last `w_rt` observations; older non-keyframes keep geometry only:
+  pose, intrinsics and time (their colour goes unless `retain_all_images`, their depth unless `retain_old_depth`);
 - with `prune`, the history holds at most `l_mc` observations (the oldest non-keyframes go first) and at most `l_k`
   keyframes (the oldest go first).
 
@@ -170,7 +170,7 @@ class ObservationStore:
     def _retain(self) -> None:
         """Drop features (and colour) of the non-keyframe that just left the last-w_rt buffer."""
         cfg = self.config
-        if cfg.retain_all_features and cfg.retain_all_images:
+        if cfg.retain_all_features and cfg.retain_all_images and cfg.retain_old_depth:
             return
         if len(self._obs) <= cfg.w_rt:
             return
@@ -186,6 +186,8 @@ class ObservationStore:
             old.features = None
         if not cfg.retain_all_images:
             old.color_jpeg = None
+        if not cfg.retain_old_depth:
+            old.depth_png = None
         self._bytes += old.nbytes() - before
 
     def _remove(self, obs_id: int) -> None:

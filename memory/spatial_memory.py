@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -249,22 +250,7 @@ class SpatialMemory:
         decision = decide([o.obs_id for o in keyframes], {o.obs_id: o.pose for o in keyframes}, optimised, self.config)
         n = 0
         if decision.branch == RmpBranch.GLOBAL:
-            self.voxels.clear()
-            cfg = self.config
-            for obs in keyframes:
-                pose = obs.optimised_pose
-                frame = self._aggregate_stored(obs, pose)
-                if frame is None:
-                    continue
-                depth = obs.decode_depth_strided()
-                assert depth is not None
-                removed = self.voxels.removal_slots(
-                    depth, obs.strided_intrinsics(), pose, cfg.max_depth, cfg.removal_epsilon, frame.keys
-                )
-                self.voxels.remove_slots(removed)
-                self.voxels.merge(frame, obs.obs_id, True, obs.timestamp)
-                self.observations.set_pose(obs.obs_id, pose)
-                n += 1
+            n = self._reintegrate_all(keyframes)
         elif decision.branch in (RmpBranch.REGIONAL, RmpBranch.LOCAL):
             for oid in decision.refresh:
                 obs = self.observations.get(oid)
@@ -279,6 +265,60 @@ class SpatialMemory:
                 self.observations.set_pose(obs.obs_id, obs.optimised_pose)
                 n += 1
         return RmpReport(decision, n, time.perf_counter() - start)
+
+    def _prepare(
+        self, obs: Observation, buffer: np.ndarray | None = None
+    ) -> tuple[Observation, FrameVoxels, np.ndarray] | None:
+        """Decode a keyframe and reduce it to voxels at its optimised pose (independent of the map).
+
+        `buffer` receives the float32 features (it must not be in use by a frame still being merged).
+        """
+        depth = obs.decode_depth_strided()
+        if depth is None:
+            return None
+        feats = None
+        if obs.features is not None:  # float16 → float32 in a private buffer (this runs beside the merge)
+            flat = obs.features.reshape(-1, obs.features.shape[-1])
+            if buffer is None or buffer.shape[0] < flat.shape[0] or buffer.shape[1] != flat.shape[1]:
+                buffer = np.empty(flat.shape, np.float32)
+            feats = buffer[: flat.shape[0]]
+            torch.from_numpy(feats).copy_(torch.from_numpy(flat))
+            feats = feats.reshape(obs.features.shape)
+        frame = self._aggregate(
+            depth, obs.strided_intrinsics(), obs.optimised_pose, 1, feats, obs.image_shape, obs.depth_stride
+        )
+        return obs, frame, depth
+
+    def _reintegrate_all(self, keyframes: list[Observation]) -> int:
+        """Loop-aware global reintegration: reset, then every keyframe in order, removal included.
+
+        Decoding and voxelising the next keyframe (which does not depend on the map) runs in a helper thread while
+        the current one is merged (numpy, OpenCV and the sparse kernel release the GIL).
+        """
+        cfg = self.config
+        self.voxels.clear()
+        n = 0
+        shapes = [o.features.shape for o in keyframes if o.features is not None]
+        size = max((s[0] * s[1] for s in shapes), default=0)
+        buffers = [np.empty((size, cfg.feature_dim), np.float32) for _ in range(3)]  # merging + two in flight
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            pending = [pool.submit(self._prepare, obs, buffers[i]) for i, obs in enumerate(keyframes[:2])]
+            for i in range(len(keyframes)):
+                ready = pending.pop(0).result()
+                if i + 2 < len(keyframes):
+                    pending.append(pool.submit(self._prepare, keyframes[i + 2], buffers[(i + 2) % 3]))
+                if ready is None:
+                    continue
+                obs, frame, depth = ready
+                pose = obs.optimised_pose
+                removed = self.voxels.removal_slots(
+                    depth, obs.strided_intrinsics(), pose, cfg.max_depth, cfg.removal_epsilon, frame.keys
+                )
+                self.voxels.remove_slots(removed)
+                self.voxels.merge(frame, obs.obs_id, True, obs.timestamp)
+                self.observations.set_pose(obs.obs_id, pose)
+                n += 1
+        return n
 
     # ------------------------------------------------------------------ queries
     def __len__(self) -> int:

@@ -31,7 +31,9 @@ def test_features_only_for_keyframes_and_the_last_w_rt(encoder) -> None:
     assert with_features == [0, 5, 9, 10, 11]
     with_colour = [o.obs_id for o in mem.observations if o.color_jpeg is not None]
     assert with_colour == [0, 5, 9, 10, 11]
-    assert all(o.depth_png is not None for o in mem.observations)  # geometry stays
+    with_depth = [o.obs_id for o in mem.observations if o.depth_png is not None]
+    assert with_depth == [0, 5, 9, 10, 11]  # older non-keyframes keep pose, intrinsics and time only
+    assert all(o.pose.shape == (4, 4) and o.intrinsics.shape == (3, 3) for o in mem.observations)
     assert len(mem.observations) == 12
 
 
