@@ -41,13 +41,16 @@ def add_bench_memory_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-return", action="store_true", help="replay only forwards (no revisiting pass)")
     parser.add_argument("--keyframes", type=int, default=100, help="keyframes for the reintegration test (100)")
     parser.add_argument("--tour-frames", type=int, default=300, help="frames of the synthetic tour (300)")
+    parser.add_argument("--depth-stride", type=int, default=2, help="pixel stride when adding points (default: 2)")
     parser.add_argument("--threads", type=int, default=1, help="torch CPU threads (default: 1)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def reintegration_benchmark(log: LogReader, n_keyframes: int, repeats: int = 3) -> dict[str, Any]:
+def reintegration_benchmark(
+    log: LogReader, n_keyframes: int, repeats: int = 3, depth_stride: int = 2
+) -> dict[str, Any]:
     """Time pose-graph updates that move all of `n_keyframes` keyframes (global reintegration; median of runs)."""
-    memory = SpatialMemory(MemoryConfig.preset("dream"))
+    memory = SpatialMemory(MemoryConfig.preset("dream", depth_stride=depth_stride))
     enc = RandomColourProjection(dim=memory.config.feature_dim)
     frames = np.unique(np.linspace(0, len(log) - 1, n_keyframes).round().astype(int))
     for i in frames:
@@ -112,7 +115,9 @@ def format_table(result: dict[str, Any]) -> str:
         f"footprint dynamem / dream: {r['after_first_pass']:.1f}x after pass 1, {r['final']:.1f}x at the end",
         f"global reintegration of {g['keyframes']} keyframes after moving all of them: {g['seconds']:.2f} s median "
         f"of {len(g['seconds_all'])} (branch: {g['branch']})",
-        f"process RSS: {result['rss_mb']['final']:.0f} MB (peak {result['rss_mb']['peak']:.0f} MB)",
+        f"process RSS: {result['rss_mb']['final']:.0f} MB (peak {result['rss_mb']['peak']:.0f} MB); "
+        f"load average at the end: {' '.join(f'{x:.1f}' for x in result['load_average'])} "
+        f"(timings are only comparable on an idle machine)",
     ]
     return "\n".join(rows)
 
@@ -136,9 +141,10 @@ def run_bench_memory(args: argparse.Namespace) -> int:
             return 2
         sequence = frames if args.no_return else frames + frames[::-1][1:]
         start = time.perf_counter()
-        stats = replay(log, ["dream", "dynamem"], frames=sequence, progress=not args.no_progress)
+        configs = [MemoryConfig.preset(p, depth_stride=args.depth_stride) for p in ("dream", "dynamem")]
+        stats = replay(log, ["dream", "dynamem"], configs=configs, frames=sequence, progress=not args.no_progress)
         presets = summarise(stats, len(frames) - 1)
-        reint = reintegration_benchmark(log, args.keyframes)
+        reint = reintegration_benchmark(log, args.keyframes, depth_stride=args.depth_stride)
         elapsed = time.perf_counter() - start
     dream, dyn = presets["dream"]["footprint_mb"], presets["dynamem"]["footprint_mb"]
     result: dict[str, Any] = {
@@ -154,12 +160,21 @@ def run_bench_memory(args: argparse.Namespace) -> int:
         "rss_mb": process_rss(),
         "wall_s": round(elapsed, 1),
         "torch_threads": torch.get_num_threads(),
+        "depth_stride": args.depth_stride,
+        "load_average": _load_average(),
     }
     print(format_table(result))
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(result, indent=1))
     return 0
+
+
+def _load_average() -> list[float]:
+    try:
+        return [float(x) for x in Path("/proc/loadavg").read_text().split()[:3]]
+    except OSError:  # pragma: no cover - not Linux
+        return []
 
 
 def main(argv: Sequence[str] | None = None) -> int:

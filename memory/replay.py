@@ -220,6 +220,7 @@ def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
         "--kf-rot-deg", type=float, default=float(np.degrees(0.1)), help="keyframe angle in degrees (default: 5.73)"
     )
     parser.add_argument("--feature-dim", type=int, default=1152, help="feature length (default: 1152)")
+    parser.add_argument("--depth-stride", type=int, default=2, help="pixel stride when adding points (default: 2)")
     parser.add_argument("--threads", type=int, default=1, help="torch CPU threads (default: 1)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -245,7 +246,7 @@ def run_replay(args: argparse.Namespace) -> int:
         log = LogReader(args.log_dir, fps=args.fps)
         frames = frame_selection(log, args.start, args.every, args.max_frames)
         updates = read_pose_graph(args.posegraph) if args.posegraph else []
-        config = MemoryConfig.preset(args.preset, feature_dim=args.feature_dim)
+        config = MemoryConfig.preset(args.preset, feature_dim=args.feature_dim, depth_stride=args.depth_stride)
         stats = replay(
             log,
             [args.preset],
