@@ -170,8 +170,9 @@ def backproject_pixel(
     """The world point of image point (u, v) (pixel-edge coordinates, as detector boxes use).
 
     The depth is the median of the valid depths (0 < d < `max_depth`) in a (2 window + 1)² pixel window around the
-    point; when the window has none, the median over the box's central half (if a box is given). None when no depth
-    is found.
+    point; when the window has none (a specular object's hole), the median over the box's central half, then the
+    25th percentile over the whole box (the object is nearer than what lies behind it), if a box is given. None
+    when no depth is found.
     """
     if depth is None:
         return None
@@ -188,6 +189,11 @@ def backproject_pixel(
         c0, c1 = int(max(0, x0 + qx)), int(min(w, np.ceil(x1 - qx)))
         region = depth[r0 : max(r1, r0 + 1), c0 : max(c1, c0 + 1)]
         vals = region[(region > 0) & (region < max_depth) & np.isfinite(region)]
+        if vals.size == 0:
+            whole = depth[int(max(0, y0)) : int(min(h, np.ceil(y1))), int(max(0, x0)) : int(min(w, np.ceil(x1)))]
+            whole = whole[(whole > 0) & (whole < max_depth) & np.isfinite(whole)]
+            if whole.size:
+                vals = np.array([np.percentile(whole, 25)])
     if vals.size == 0:
         return None
     z = float(np.median(vals))

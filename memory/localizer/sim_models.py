@@ -12,9 +12,9 @@ never read the world state (object poses, what exists where).
   `min_similarity`); the score is the similarity scaled down with distance and with visibility (pixels in view,
   truncation at the image border), plus noise; a box is missed with a probability that grows with distance and
   occlusion. So a nearer, fully visible look-alike can outscore the queried object.
-- `SimVerifier`: judges from the true label of the instance in the box's centre, wrong with probability
-  `error_rate`, malformed with probability `malformed_rate`, and answers in the mLLM's text format (parsed by
-  the same strict parser as the real client).
+- `SimVerifier`: judges from the true label of the instance the box frames, wrong with probability
+  `false_accept_rate` (a look-alike taken for the target) or `false_reject_rate`, malformed with probability
+  `malformed_rate`, and answers in the mLLM's text format (parsed by the same strict parser as the real client).
 
 All randomness is seeded by (seed, image id, query, ...), so results do not depend on call order.
 """
@@ -185,7 +185,7 @@ class SimDetectorConfig:
     near_m: float = 1.0
     decay_m: float = 4.0
     full_view_fraction: float = 0.004
-    score_noise: float = 0.05
+    score_noise: float = 0.08
     miss_base: float = 0.03
     miss_per_m: float = 0.08
     miss_hidden: float = 0.35
@@ -257,29 +257,52 @@ class SimDetector:
 
 
 class SimVerifier:
-    """SIMULATED mLLM verifier: the true label of what the box's centre shows, with errors and malformed answers.
+    """SIMULATED mLLM verifier: the true label of what the box frames, with errors and malformed answers.
 
     Args:
         frames: the rendered frames.
-        error_rate: probability that the judgement is the wrong one.
+        false_accept_rate: probability of answering True for a box that frames something else (an mLLM's typical
+            error: taking a look-alike for the target).
+        false_reject_rate: probability of answering False for a box that frames the target.
         malformed_rate: probability that the answer lacks a parsable `Answer:` line.
         seed: seed (combined with image id, query and box).
     """
 
-    def __init__(self, frames: RenderedFrames, error_rate: float = 0.05, malformed_rate: float = 0.0, seed: int = 0):
-        if not (0.0 <= error_rate <= 1.0 and 0.0 <= malformed_rate <= 1.0):
-            raise ValueError(
-                f"SimVerifier rates must lie in [0, 1]; got error_rate={error_rate}, malformed_rate={malformed_rate}"
-            )
+    def __init__(
+        self,
+        frames: RenderedFrames,
+        false_accept_rate: float = 0.05,
+        false_reject_rate: float = 0.02,
+        malformed_rate: float = 0.0,
+        seed: int = 0,
+    ) -> None:
+        rates = (false_accept_rate, false_reject_rate, malformed_rate)
+        if not all(0.0 <= r <= 1.0 for r in rates):
+            raise ValueError(f"SimVerifier rates must lie in [0, 1]; got {rates}")
         self.frames = frames
-        self.error_rate = error_rate
+        self.false_accept_rate = false_accept_rate
+        self.false_reject_rate = false_reject_rate
         self.malformed_rate = malformed_rate
         self.seed = seed
 
     def seen_label(self, image: ImageView, box: tuple[float, float, float, float]) -> str:
-        """The label most pixels of the box's central half show ("" for nothing)."""
+        """The label of what the box frames ("" for nothing).
+
+        That is the instance with the most pixels in the box among those lying mostly (at least half of their
+        pixels) inside it: an object framed by its box, not the table it stands on. If none, the label most pixels
+        of the box's central half show.
+        """
         inst = self.frames.instance_image(image)
         x0, y0, x1, y1 = clip_box(box, inst.shape)
+        r0, r1 = int(y0), max(int(np.ceil(y1)), int(y0) + 1)
+        c0, c1 = int(x0), max(int(np.ceil(x1)), int(x0) + 1)
+        inside = inst[r0:r1, c0:c1].reshape(-1)
+        ids, counts = np.unique(inside[inside > 0], return_counts=True)
+        if ids.size:
+            total = np.bincount(inst.reshape(-1), minlength=int(ids.max()) + 1)[ids]
+            framed = counts >= 0.5 * total
+            if framed.any():
+                return self.frames.labels.get(int(ids[framed][np.argmax(counts[framed])]), "")
         qx, qy = (x1 - x0) / 4.0, (y1 - y0) / 4.0
         r0, r1 = int(y0 + qy), max(int(np.ceil(y1 - qy)), int(y0 + qy) + 1)
         c0, c1 = int(x0 + qx), max(int(np.ceil(x1 - qx)), int(x0 + qx) + 1)
@@ -295,7 +318,7 @@ class SimVerifier:
         seen = self.seen_label(image, box)
         truth = bool(seen) and normalise_label(seen) == normalise_label(query)
         rng = _rng("verifier", self.seed, image.image_id, normalise_label(query), *(round(v) for v in box))
-        wrong = rng.random() < self.error_rate
+        wrong = rng.random() < (self.false_reject_rate if truth else self.false_accept_rate)
         malformed = rng.random() < self.malformed_rate
         answer = truth != wrong
         what = f"a {seen}" if seen else "nothing recognisable"

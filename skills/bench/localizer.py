@@ -54,7 +54,7 @@ class BenchConfig:
         tolerance_m: a point within this distance of the object's true box counts as on it.
         min_seen_pixels: an object is queryable when the tour showed at least this many of its pixels in all.
         absent_per_scene: "not found" checks per scene with objects that are not there.
-        verifier_error_rate: the simulated verifier's error rate.
+        verifier_error_rate: the simulated verifier's false-accept rate (its false-reject rate is 0.02).
         tour: the tour's parameters.
         localizer: the localizer's parameters.
     """
@@ -130,7 +130,7 @@ def simulated_models(seed: int, verifier_error_rate: float) -> Models:
         text,
         lambda fr: SimImageEncoder(text, fr, seed=seed),
         lambda fr: SimDetector(text, fr, seed=seed),
-        lambda fr: SimVerifier(fr, error_rate=verifier_error_rate, seed=seed),
+        lambda fr: SimVerifier(fr, false_accept_rate=verifier_error_rate, seed=seed),
     )
 
 
@@ -267,7 +267,12 @@ def add_bench_localizer_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--verifier-model", default=LocalizerConfig.verifier_model)
     parser.add_argument("--verifier-api-key-env", default=LocalizerConfig.verifier_api_key_env)
-    parser.add_argument("--verifier-error-rate", type=float, default=0.05, help="simulated verifier's error rate")
+    parser.add_argument(
+        "--verifier-error-rate",
+        type=float,
+        default=0.05,
+        help="simulated verifier's false-accept rate (default 0.05; false rejects: 0.02)",
+    )
     parser.add_argument("--images", type=int, default=LocalizerConfig.max_images, help="retrieved images to try")
     parser.add_argument("--width", type=int, default=TourConfig.width, help="camera width of the tours")
     parser.add_argument("--height", type=int, default=TourConfig.height, help="camera height of the tours")
@@ -303,7 +308,7 @@ def _models_from_args(args: argparse.Namespace, cfg: BenchConfig) -> Models:
         verifier: Callable[[RenderedFrames], Verifier] = lambda fr: client  # noqa: E731
         name += f" + {loc.verifier_model} verifier"
     else:
-        verifier = lambda fr: SimVerifier(fr, error_rate=cfg.verifier_error_rate, seed=cfg.seed)  # noqa: E731
+        verifier = lambda fr: SimVerifier(fr, false_accept_rate=cfg.verifier_error_rate, seed=cfg.seed)  # noqa: E731
         name += " + simulated verifier"
     return Models(name, text, image, detector, verifier)
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import heapq
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -25,6 +25,7 @@ from drivers.interfaces import CollisionStop, JointTrajectory
 from drivers.sim.geometry import Rect
 from drivers.sim.scene import HumanSpec
 from drivers.sim.simulator import Simulator, make_sim
+from drivers.sim.slam import SlamConfig
 from memory.config import MemoryConfig
 from memory.localizer.interfaces import ImageEncoder, ImageView
 from memory.localizer.sim_models import RenderedFrames, normalise_label
@@ -49,6 +50,8 @@ class TourConfig:
         travel_record_s: one frame every this many seconds while driving between viewpoints.
         speed: driving speed (m/s).
         max_viewpoints: visit at most this many viewpoints (None: all).
+        slam_drift: scale of the SLAM model's odometry drift (1.0: the simulator's default, about 2 % of the
+            distance; the default 0.1 stands for the paper's converged LiDAR-inertial SLAM in a lab).
     """
 
     width: int = 320
@@ -62,6 +65,7 @@ class TourConfig:
     travel_record_s: float = 2.0
     speed: float = 0.6
     max_viewpoints: int | None = None
+    slam_drift: float = 0.1
 
 
 @dataclass
@@ -183,7 +187,7 @@ class FloorPlan:
                     cells.append(came[cells[-1]])
                 return [self.centre(x) for x in reversed(cells)]
             for n, step in self._neighbours(c):
-                cost = g[c] + step * (1.0 + 0.5 / (1.0 + 10.0 * float(self.clear[n])))
+                cost = g[c] + step * (1.0 + 2.0 / (1.0 + 10.0 * float(self.clear[n])))
                 if cost < g.get(n, np.inf):
                     g[n] = cost
                     came[n] = c
@@ -259,12 +263,22 @@ class TourDriver:
 
     # ------------------------------------------------------------ recording
     def record(self) -> None:
-        """Store the newest frame with SLAM's pose and apply the pose-graph updates published so far."""
+        """Store the newest SLAM frame with SLAM's pose and apply the pose-graph updates published so far.
+
+        The memory takes the frames SLAM processes (every third camera frame, 5 Hz), as on the robot: only those
+        can be keyframes, whose images the memory keeps. If the newest frame is not one, time runs on to the next.
+        """
         sim, r = self.sim, self.r
         slam = sim.robot.slam
         for upd in slam.poll_updates():
             r.memory.apply_pose_graph_update(upd.poses)
         frame = sim.robot.camera.latest_frame()
+        every = sim.cfg.slam_every_n_frames
+        for _ in range(8):  # the memory takes SLAM's frames (5 Hz), the only ones that can be keyframes
+            if frame.frame_id % every == 0:
+                break
+            sim.step(1.0 / sim.cfg.control_hz)
+            frame = sim.robot.camera.latest_frame()
         if frame.frame_id in r.true_poses:
             return
         est = slam.estimate(frame.frame_id)
@@ -294,11 +308,14 @@ class TourDriver:
         r.frames.forget([i for i in r.frames.ids() if i not in stored])
 
     # ------------------------------------------------------------ motion
-    def _command(self, vx: float, vy: float, wz: float) -> None:
+    def _command(self, vx: float, vy: float, wz: float) -> bool:
+        """Send a velocity command; False if the base reported a contact since the last one."""
         try:
             self.sim.robot.base.set_velocity(vx, vy, wz)
         except CollisionStop:
             self.r.collisions += 1
+            return False
+        return True
 
     def _step(self, dt: float, travelling: bool) -> None:
         self.sim.step(dt)
@@ -306,15 +323,16 @@ class TourDriver:
             self._last_travel_record = self.sim.time
             self.record()
 
-    def drive(self, path: list[tuple[float, float]], heading: float) -> None:
-        """Follow a path (pure pursuit on the true pose), turning towards `heading` on the way."""
+    def drive(self, path: list[tuple[float, float]]) -> None:
+        """Follow a path (pure pursuit on the true pose) without turning; back off and go on after a contact."""
         cfg = self.cfg
         gt = self.sim.ground_truth
         i = 0
+        bumps = 0
         t_end = self.sim.time + 10.0 + 4.0 * len(path) * cfg.cell_m / cfg.speed
-        while i < len(path) and self.sim.time < t_end:
+        while i < len(path) and self.sim.time < t_end and bumps < 5:
             p = gt.base_pose()
-            while i < len(path) - 1 and math.hypot(path[i][0] - p.x, path[i][1] - p.y) < 0.3:
+            while i < len(path) - 1 and math.hypot(path[i][0] - p.x, path[i][1] - p.y) < 0.15:
                 i += 1
             gx, gy = path[i]
             dx, dy = gx - p.x, gy - p.y
@@ -323,9 +341,13 @@ class TourDriver:
                 break
             v = min(cfg.speed, 1.5 * d) if i == len(path) - 1 else cfg.speed
             c, s = math.cos(p.theta), math.sin(p.theta)
-            wx, wy = v * dx / max(d, 1e-9), v * dy / max(d, 1e-9)
-            dth = _wrap(heading - p.theta)
-            self._command(c * wx + s * wy, -s * wx + c * wy, float(np.clip(1.5 * dth, -0.8, 0.8)))
+            bx, by = (c * dx + s * dy) / max(d, 1e-9), (-s * dx + c * dy) / max(d, 1e-9)
+            if not self._command(v * bx, v * by, 0.0):
+                bumps += 1
+                self._command(-0.2 * bx, -0.2 * by, 0.0)
+                self._step(0.3, travelling=False)
+                i = min(i + 1, len(path) - 1)
+                continue
             self._step(0.1, travelling=True)
         self.sim.robot.base.stop()
 
@@ -390,7 +412,15 @@ def record_tour(
         memory_config: the memory's configuration (its `feature_dim` must be the encoder's).
     """
     cfg = cfg or TourConfig()
-    sim = make_sim(scene, seed=seed, width=cfg.width, height=cfg.height, human=HumanSpec(mode="never"))
+    base = SlamConfig()
+    slam = replace(
+        base,
+        trans_sigma_per_sqrt_m=base.trans_sigma_per_sqrt_m * cfg.slam_drift,
+        yaw_sigma_deg_per_sqrt_m=base.yaw_sigma_deg_per_sqrt_m * cfg.slam_drift,
+        rot_sigma_per_sqrt_rad=base.rot_sigma_per_sqrt_rad * cfg.slam_drift,
+        scale_sigma=base.scale_sigma * cfg.slam_drift,
+    )
+    sim = make_sim(scene, seed=seed, width=cfg.width, height=cfg.height, human=HumanSpec(mode="never"), slam=slam)
     frames = RenderedFrames(instance_labels(sim))
     encoder = encoder_factory(frames)
     mem_cfg = memory_config or MemoryConfig(feature_dim=encoder.dim)
@@ -408,8 +438,7 @@ def record_tour(
         path = plan.path(plan.nearest_free(*plan.centre(here)), goal)
         if not path:
             continue
-        heading = math.atan2(vp.target[1] - vp.y, vp.target[0] - vp.x)
-        driver.drive(path, heading)
+        driver.drive(path)
         p = sim.ground_truth.base_pose()
         here = plan.cell_of(p.x, p.y)
         dist = max(0.3, math.hypot(vp.target[0] - p.x, vp.target[1] - p.y) - 0.3)
