@@ -41,13 +41,18 @@ def add_bench_memory_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-return", action="store_true", help="replay only forwards (no revisiting pass)")
     parser.add_argument("--keyframes", type=int, default=100, help="keyframes for the reintegration test (100)")
     parser.add_argument("--tour-frames", type=int, default=300, help="frames of the synthetic tour (300)")
-    parser.add_argument("--depth-stride", type=int, default=2, help="pixel stride when adding points (default: 2)")
+    parser.add_argument(
+        "--depth-stride",
+        type=int,
+        default=MemoryConfig().depth_stride,
+        help=f"pixel stride when adding points (default: {MemoryConfig().depth_stride})",
+    )
     parser.add_argument("--threads", type=int, default=1, help="torch CPU threads (default: 1)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def reintegration_benchmark(
-    log: LogReader, n_keyframes: int, repeats: int = 3, depth_stride: int = 2
+    log: LogReader, n_keyframes: int, repeats: int = 3, depth_stride: int = 3
 ) -> dict[str, Any]:
     """Time pose-graph updates that move all of `n_keyframes` keyframes (global reintegration; median of runs)."""
     memory = SpatialMemory(MemoryConfig.preset("dream", depth_stride=depth_stride))

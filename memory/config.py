@@ -29,8 +29,9 @@ class MemoryConfig:
         removal_epsilon: ε of Eq. (2): a voxel at depth d projecting onto pixel (h, w) is removed when
             0 < d < min(max_depth, D[h, w] + ε). Negative keeps voxels within |ε| in front of the observed surface
             (a surface voxel's centre of mass lies up to half a voxel diagonal from the measured depth).
-        depth_stride: pixels used when adding are every `depth_stride`-th row and column; removal always uses the
-            full depth image. Stored depth images are kept at this stride too.
+        depth_stride: pixels used when adding are every `depth_stride`-th row and column (3: 214 x 160 points of a
+            640 x 480 frame; a 5 cm voxel at 3 m still spans ~10 px, so every voxel face in view gets samples);
+            removal always uses the full depth image. Stored depth images are kept at this stride too.
         tau_trans: RMP translational inconsistency threshold in metres (0.1).
         tau_rot_deg: RMP rotational inconsistency threshold in degrees (5).
         w_sm: short-term window, in keyframes (50).
@@ -60,7 +61,7 @@ class MemoryConfig:
     voxel_size: float = 0.05
     max_depth: float = 3.0
     removal_epsilon: float = -0.05
-    depth_stride: int = 2
+    depth_stride: int = 3
     tau_trans: float = 0.1
     tau_rot_deg: float = 5.0
     w_sm: int = 50

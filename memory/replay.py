@@ -220,7 +220,12 @@ def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
         "--kf-rot-deg", type=float, default=float(np.degrees(0.1)), help="keyframe angle in degrees (default: 5.73)"
     )
     parser.add_argument("--feature-dim", type=int, default=1152, help="feature length (default: 1152)")
-    parser.add_argument("--depth-stride", type=int, default=2, help="pixel stride when adding points (default: 2)")
+    parser.add_argument(
+        "--depth-stride",
+        type=int,
+        default=MemoryConfig().depth_stride,
+        help=f"pixel stride when adding points (default: {MemoryConfig().depth_stride})",
+    )
     parser.add_argument("--threads", type=int, default=1, help="torch CPU threads (default: 1)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 

@@ -23,7 +23,7 @@ def kitchen(shared_dir: Path) -> Path:
     return root
 
 
-def own_voxel_keys(root: Path, index: int, stride: int = 2) -> set[tuple[int, int, int]]:
+def own_voxel_keys(root: Path, index: int, stride: int = 3) -> set[tuple[int, int, int]]:
     """The voxels of one frame computed independently of the memory's code (np.loadtxt, SVD, floor)."""
     import cv2
 
