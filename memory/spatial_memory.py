@@ -81,6 +81,13 @@ class ObservationImage:
     is_keyframe: bool
 
 
+def to_millimetres(depth: np.ndarray) -> np.ndarray:
+    """uint16 millimetres of a depth image in metres (NaN, negative and infinite: 0; beyond 65.534 m: 0)."""
+    mm = np.rint(np.nan_to_num(depth, nan=0.0, posinf=0.0, neginf=0.0) * np.float32(1000.0))
+    mm[(mm < 0) | (mm >= 65535)] = 0
+    return mm.astype(np.uint16)
+
+
 class SpatialMemory:
     """The voxel memory, the observation store and RMP behind one interface.
 
@@ -125,10 +132,9 @@ class SpatialMemory:
                 `config.feature_dim`.
         """
         cfg = self.config
-        color, depth_mm, k, pose = self._check_frame(color, depth, intrinsics, pose, features)
+        color, depth_full, k, pose = self._check_frame(color, depth, intrinsics, pose, features)
         oid = self._next_id if obs_id is None else int(obs_id)
         stride = cfg.depth_stride
-        depth_full = depth_mm.astype(np.float32) * np.float32(0.001)
         frame = self._aggregate(depth_full, k, pose, stride, features, depth_full.shape, stride)
         removed = self.voxels.removal_slots(depth_full, k, pose, cfg.max_depth, cfg.removal_epsilon, frame.keys)
         self.voxels.remove_slots(removed)
@@ -149,7 +155,7 @@ class SpatialMemory:
             image_shape=(int(depth.shape[0]), int(depth.shape[1])),
             depth_stride=stride,
             color_jpeg=encode_color(color, cfg.jpeg_quality),
-            depth_png=encode_depth_mm(np.ascontiguousarray(depth_mm[::stride, ::stride])),
+            depth_png=encode_depth_mm(to_millimetres(depth_full[::stride, ::stride])),
             features=feats,
         )
         self.observations.add(obs)
@@ -184,9 +190,8 @@ class SpatialMemory:
             raise ValueError(
                 f"features have length {features.dim}; expected config.feature_dim = {self.config.feature_dim}"
             )
-        d = np.nan_to_num(depth.astype(np.float32), nan=0.0, posinf=0.0, neginf=0.0)
-        depth_mm = np.clip(np.rint(d * 1000.0), 0, 65535).astype(np.uint16)
-        return color, depth_mm, k, orthonormalize_pose(pose)
+        # float32 metres as given (NaN compares false: no point, no removal); only the stored copy is rounded to mm
+        return color, np.asarray(depth, dtype=np.float32), k, orthonormalize_pose(pose)
 
     def _aggregate(
         self,
