@@ -10,13 +10,13 @@ Layout under the run's folder::
     sim-frame-ids.txt                the simulator's frame id of each log frame, one per line
     keyframes.txt                    the log frame numbers SLAM made keyframes, one per line
     pose-graph.jsonl                 one pose-graph update per line:
-                                     {"frame": N, "after_frame": N,
+                                     {"after_frame": N,
                                       "poses": {"<keyframe frame number>": [16 floats, row-major], ...}}
     true-poses.jsonl                 optional, for scoring: {"frame": N, "pose": [16 floats]} per frame
 
 NNNNNN is the log frame number: frames are numbered 0, 1, 2, ... in the order written, without gaps, whatever
-camera frames were skipped (the memory's reader requires this). Pose-graph keys and ``frame`` use the same
-numbers; ``after_frame`` repeats ``frame`` for `memory.logformat.read_pose_graph`. Keyframes of the SLAM model that
+camera frames were skipped (the memory's reader requires this). Pose-graph keys and ``after_frame`` use the same
+numbers (the format of `memory.logformat.read_pose_graph`, docs/memory.md). Keyframes of the SLAM model that
 were not written are left out of the updates. When a written frame is a keyframe, a line announcing its pose is
 written too (``announce_keyframes``), so that every keyframe is a pose-graph node for the reader.
 """
@@ -101,7 +101,7 @@ class ReplayWriter:
         return n
 
     def _write_line(self, at: int, poses: dict[int, NDArray[np.float64]]) -> None:
-        line = {"frame": at, "after_frame": at, "poses": {str(k): _flat(v) for k, v in sorted(poses.items())}}
+        line = {"after_frame": at, "poses": {str(k): _flat(v) for k, v in sorted(poses.items())}}
         self._graph.write(json.dumps(line) + "\n")
 
     def add_updates(self, updates: list[PoseGraphUpdate]) -> None:

@@ -38,9 +38,9 @@ def test_writes_the_replay_layout(tmp_path: Path) -> None:
     lines = [json.loads(x) for x in (tmp_path / "pose-graph.jsonl").read_text().splitlines()]
     named: set[int] = set()
     for obj in lines:
-        assert set(obj) == {"frame", "after_frame", "poses"} and obj["frame"] == obj["after_frame"]
+        assert set(obj) == {"after_frame", "poses"}
         for key, m in obj["poses"].items():
-            assert 0 <= int(key) <= obj["frame"] and len(m) == 16
+            assert 0 <= int(key) <= obj["after_frame"] and len(m) == 16
             named.add(int(key))
     assert set(keyframes) <= named  # every keyframe is a pose-graph node
     truth = [json.loads(x) for x in (tmp_path / "true-poses.jsonl").read_text().splitlines()]
