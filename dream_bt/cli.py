@@ -338,6 +338,13 @@ _BENCH_COMMANDS = {
         "the memory benchmark",
         "Both memory presets on one log (Table II).",
     ),
+    "localizer": (
+        "skills.bench.localizer",
+        "add_bench_localizer_arguments",
+        "run_bench_localizer",
+        "the localizer ablation",
+        "Retrieval alone, + detector, + verifier on scripted tours of S1-S4 (Table III).",
+    ),
 }
 
 
@@ -432,7 +439,7 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
             add(p)
         p.set_defaults(func=run)
 
-    p = sub.add_parser("bench", help="the paper's tables: memory (Table II); tasks and localizer follow")
+    p = sub.add_parser("bench", help="the paper's tables: memory (Table II), localizer (Table III)")
     bench = p.add_subparsers(dest="bench", metavar="BENCH", required=True)
     for name, (module, adder, runner, what, help_text) in _BENCH_COMMANDS.items():
         bp = bench.add_parser(name, help=help_text, description=help_text)

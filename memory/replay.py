@@ -175,7 +175,11 @@ def replay(
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(order), desc="replay", unit="frame", file=sys.stderr)
+        # On a terminal a live bar; in a log file (not a TTY) a line every 10 s instead of hundreds of redraws.
+        interactive = sys.stderr.isatty()
+        bar = tqdm(
+            total=len(order), desc="replay", unit="frame", file=sys.stderr, mininterval=0.1 if interactive else 10.0
+        )
     for position, index in enumerate(order):
         frame = log.frame(index)
         features = enc.encode_image(frame.color)
