@@ -10,30 +10,12 @@
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status, halt_child
+from dream_bt.nodes.base import Status
+from dream_bt.nodes.ordered import ReactiveComposite
 
 
-class ReactiveFallback(BTControl):
-    """BehaviorTree.CPP's ``ReactiveFallback``."""
+class ReactiveFallback(ReactiveComposite):
+    """BehaviorTree.CPP's ``ReactiveFallback``: SUCCESS is decisive, all FAILURE fails."""
 
-    def tick_node(self) -> Status:
-        """All children from the first; RUNNING halts the others, SUCCESS resets all."""
-        children = self.bt_children
-        all_skipped = True
-        self.status = Status.RUNNING
-        for index, child in enumerate(children):
-            self.current_child = child
-            result = child.execute_tick()
-            all_skipped = all_skipped and result == SKIPPED
-            if result == Status.RUNNING:
-                for other_index, other in enumerate(children):
-                    if other_index != index:
-                        halt_child(other)
-                return Status.RUNNING
-            if result == Status.SUCCESS:
-                self.reset_children()
-                return Status.SUCCESS
-            if result == SKIPPED:
-                halt_child(child)
-        self.reset_children()
-        return SKIPPED if all_skipped else Status.FAILURE
+    DECISIVE = Status.SUCCESS
+    EXHAUSTED = Status.FAILURE

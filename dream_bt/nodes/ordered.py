@@ -1,0 +1,87 @@
+"""The two shapes of BehaviorTree.CPP's sequences and fallbacks, written once.
+
+A Sequence and a Fallback are the same loop with the roles of SUCCESS and FAILURE swapped: the *decisive*
+result of a child ends the node with that result, the other result moves on to the next child, and when every
+child has moved on the node ends with the other result. Each comes in two shapes:
+
+* :class:`OrderedComposite` remembers the running child and resumes there (``Sequence``, ``Fallback``);
+* :class:`ReactiveComposite` re-ticks every child from the first on each tick and halts the others when one
+  runs (``ReactiveSequence``, ``ReactiveFallback``).
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from py_trees.behaviour import Behaviour
+
+from dream_bt.nodes.base import SKIPPED, BTControl, Status, halt_child
+
+
+class OrderedComposite(BTControl):
+    """Children in order from the remembered one; the decisive result completes the node and resets it."""
+
+    DECISIVE: ClassVar[Status] = Status.FAILURE
+    EXHAUSTED: ClassVar[Status] = Status.SUCCESS
+
+    def __init__(self, name: str, children: list[Behaviour] | None = None) -> None:
+        super().__init__(name=name, children=children)
+        self.index = 0
+        self.skipped_count = 0
+
+    def tick_node(self) -> Status:
+        """Run children from the remembered one until one is decisive or all have passed."""
+        children = self.bt_children
+        if self.status not in (Status.RUNNING, Status.SUCCESS, Status.FAILURE):
+            self.skipped_count = 0
+        self.status = Status.RUNNING
+        while self.index < len(children):
+            child = children[self.index]
+            self.current_child = child
+            result = child.execute_tick()
+            if result == Status.RUNNING:
+                return Status.RUNNING
+            if result == self.DECISIVE:
+                self.reset_children()
+                self.index = 0
+                return self.DECISIVE
+            if result == SKIPPED:
+                self.skipped_count += 1
+            self.index += 1
+        all_skipped = self.skipped_count == len(children)
+        self.reset_children()
+        self.index = 0
+        return SKIPPED if all_skipped else self.EXHAUSTED
+
+    def on_halt(self) -> None:
+        """Start from the first child next time."""
+        self.index = 0
+
+
+class ReactiveComposite(BTControl):
+    """Every child from the first on each tick; a running child halts the others."""
+
+    DECISIVE: ClassVar[Status] = Status.FAILURE
+    EXHAUSTED: ClassVar[Status] = Status.SUCCESS
+
+    def tick_node(self) -> Status:
+        """Tick from the first child; RUNNING halts the others, the decisive result resets all."""
+        children = self.bt_children
+        all_skipped = True
+        self.status = Status.RUNNING
+        for index, child in enumerate(children):
+            self.current_child = child
+            result = child.execute_tick()
+            all_skipped = all_skipped and result == SKIPPED
+            if result == Status.RUNNING:
+                for other_index, other in enumerate(children):
+                    if other_index != index:
+                        halt_child(other)
+                return Status.RUNNING
+            if result == self.DECISIVE:
+                self.reset_children()
+                return self.DECISIVE
+            if result == SKIPPED:
+                halt_child(child)
+        self.reset_children()
+        return SKIPPED if all_skipped else self.EXHAUSTED
