@@ -153,7 +153,7 @@ def run_bench_memory(args: argparse.Namespace) -> int:
         elapsed = time.perf_counter() - start
     dream, dyn = presets["dream"]["footprint_mb"], presets["dynamem"]["footprint_mb"]
     result: dict[str, Any] = {
-        "log": str(args.log_dir) if args.log_dir else "synthetic tour",
+        "log": getattr(args, "log_label", None) or (str(args.log_dir) if args.log_dir else "synthetic tour"),
         "frames_first_pass": len(frames),
         "frames_replayed": len(sequence),
         "presets": presets,

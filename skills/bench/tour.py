@@ -18,11 +18,13 @@ import heapq
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
 from drivers.interfaces import CollisionStop, JointTrajectory
 from drivers.sim.geometry import Rect
+from drivers.sim.recording import ReplayWriter
 from drivers.sim.scene import HumanSpec
 from drivers.sim.simulator import Simulator, make_sim
 from drivers.sim.slam import SlamConfig
@@ -253,8 +255,11 @@ def _order(plan: FloorPlan, vps: list[Viewpoint]) -> list[Viewpoint]:
 class TourDriver:
     """Drives a simulator along a tour and records frames into a memory."""
 
-    def __init__(self, record: TourRecord, encoder: ImageEncoder, cfg: TourConfig) -> None:
+    def __init__(
+        self, record: TourRecord, encoder: ImageEncoder, cfg: TourConfig, writer: ReplayWriter | None = None
+    ) -> None:
         self.r = record
+        self.writer = writer
         self.sim = record.sim
         self.encoder = encoder
         self.cfg = cfg
@@ -270,8 +275,11 @@ class TourDriver:
         """
         sim, r = self.sim, self.r
         slam = sim.robot.slam
-        for upd in slam.poll_updates():
+        updates = slam.poll_updates()
+        for upd in updates:
             r.memory.apply_pose_graph_update(upd.poses)
+        if self.writer is not None:
+            self.writer.add_updates(updates)
         frame = sim.robot.camera.latest_frame()
         every = sim.cfg.slam_every_n_frames
         for _ in range(8):  # the memory takes SLAM's frames (5 Hz), the only ones that can be keyframes
@@ -284,6 +292,8 @@ class TourDriver:
         est = slam.estimate(frame.frame_id)
         inst = sim.ground_truth.instance_ids(frame.frame_id)
         r.true_poses[frame.frame_id] = sim.ground_truth.camera_pose(frame.frame_id)
+        if self.writer is not None:
+            self.writer.add_frame(frame, est, r.true_poses[frame.frame_id])
         r.frames.add(frame.frame_id, inst)
         view = ImageView(frame.frame_id, frame.color, frame.depth, frame.K, est.T_map_camera)
         feats = self.encoder.encode_patches(view)
@@ -401,6 +411,7 @@ def record_tour(
     seed: int = 0,
     cfg: TourConfig | None = None,
     memory_config: MemoryConfig | None = None,
+    log_dir: Path | None = None,
 ) -> TourRecord:
     """Drive the scripted tour of a scene and build its memory.
 
@@ -410,6 +421,8 @@ def record_tour(
         seed: the simulator's seed (SLAM drift, depth noise).
         cfg: tour parameters.
         memory_config: the memory's configuration (its `feature_dim` must be the encoder's).
+        log_dir: also write the recorded frames, SLAM poses and pose-graph updates there, in the replay layout
+            (`dream-bt replay` reads it), with the true poses beside them.
     """
     cfg = cfg or TourConfig()
     base = SlamConfig()
@@ -429,7 +442,8 @@ def record_tour(
     vps = _order(plan, plan_viewpoints(sim, plan, cfg))
     if cfg.max_viewpoints is not None:
         vps = vps[: cfg.max_viewpoints]
-    driver = TourDriver(record, encoder, cfg)
+    writer = ReplayWriter(log_dir, write_true_poses=True) if log_dir is not None else None
+    driver = TourDriver(record, encoder, cfg, writer)
     driver.record()
     here = plan.start_cell
     cam_h = 0.9
@@ -446,4 +460,6 @@ def record_tour(
         driver.set_pitch(_pitch_for(down))
         driver.pan(math.atan2(vp.target[1] - p.y, vp.target[0] - p.x))
         record.viewpoints.append(vp)
+    if writer is not None:
+        writer.close()
     return record
