@@ -332,7 +332,7 @@ _ROOM_COMMANDS = {
 }
 _BENCH_COMMANDS = {
     "memory": (
-        "memory.bench",
+        "skills.bench.memory",
         "add_bench_memory_arguments",
         "run_bench_memory",
         "the memory benchmark",
