@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import coal
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
+
+from drivers.interfaces import D435I_640X480
 
 DEFAULT_URDF = Path(__file__).resolve().parent / "dream_xarm6.urdf"
 """dream-bt's own robot description (package data)."""
@@ -64,26 +65,6 @@ TCP_OFFSET_M = 0.172
 
 Box = tuple[ArrayLike, ArrayLike, float]
 """An obstacle box: (centre xyz, half extents xyz, yaw about z in rad), in the robot base frame (m)."""
-
-
-@dataclass(frozen=True)
-class CameraIntrinsics:
-    """Pinhole intrinsics of the wrist camera's colour stream (pixels).
-
-    The defaults are typical of a D435i colour stream at 640x480 (the mode derived from 1280x720); a real
-    camera reports its own calibration, which replaces these.
-    """
-
-    width: int = 640
-    height: int = 480
-    fx: float = 615.0
-    fy: float = 615.0
-    cx: float = 320.0
-    cy: float = 240.0
-
-    def matrix(self) -> np.ndarray:
-        """The 3x3 camera matrix K."""
-        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
 
 
 class RobotModelError(ValueError):
@@ -146,7 +127,7 @@ class RobotModel:
         self.named_configurations: dict[str, np.ndarray] = {"home": HOME.copy(), "look_ahead": LOOK_AHEAD.copy()}
         self.footprint: tuple[float, float] = FOOTPRINT_M
         self.gripper_range_m: tuple[float, float] = GRIPPER_RANGE_M
-        self.camera_intrinsics = CameraIntrinsics()
+        self.camera_intrinsics = D435I_640X480
         self._frame_ids: dict[str, int] = {str(f.name): i for i, f in enumerate(model.frames) if str(f.name)}
         self._frame_ids.pop("universe", None)
         for alias, target in FRAME_ALIASES.items():

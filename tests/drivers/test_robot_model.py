@@ -120,7 +120,7 @@ def test_camera_optical_frame_looks_along_the_approach_axis(robot: RobotModel) -
     depth = np.linalg.inv(flange) @ robot.fk(q, "depth_camera")
     np.testing.assert_allclose(depth[:3, 3], [0.06746, -0.0175, 0.0237], atol=1e-9)
     np.testing.assert_allclose(robot.camera_pose_in_base(q), robot.arm_base_in_robot_base @ camera, atol=1e-12)
-    k = robot.camera_intrinsics.matrix()
+    k = robot.camera_intrinsics.K
     assert (robot.camera_intrinsics.width, robot.camera_intrinsics.height) == (640, 480)
     np.testing.assert_allclose(k, [[615, 0, 320], [0, 615, 240], [0, 0, 1]])
 
