@@ -27,7 +27,7 @@ import torch
 from memory.config import MemoryConfig
 from memory.features import RandomColourProjection
 from memory.logformat import LogFormatError, LogReader
-from memory.replay import MB, ReplayStats, frame_selection, process_rss, replay
+from memory.replay import MB, ReplayStats, add_replay_tuning_arguments, frame_selection, process_rss, replay
 from memory.rmp import RmpBranch
 from memory.spatial_memory import SpatialMemory
 
@@ -41,14 +41,7 @@ def add_bench_memory_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-return", action="store_true", help="replay only forwards (no revisiting pass)")
     parser.add_argument("--keyframes", type=int, default=100, help="keyframes for the reintegration test (100)")
     parser.add_argument("--tour-frames", type=int, default=300, help="frames of the synthetic tour (300)")
-    parser.add_argument(
-        "--depth-stride",
-        type=int,
-        default=MemoryConfig().depth_stride,
-        help=f"pixel stride when adding points (default: {MemoryConfig().depth_stride})",
-    )
-    parser.add_argument("--threads", type=int, default=1, help="torch CPU threads (default: 1)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_replay_tuning_arguments(parser)
 
 
 def reintegration_benchmark(

@@ -224,6 +224,11 @@ def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
         "--kf-rot-deg", type=float, default=float(np.degrees(0.1)), help="keyframe angle in degrees (default: 5.73)"
     )
     parser.add_argument("--feature-dim", type=int, default=1152, help="feature length (default: 1152)")
+    add_replay_tuning_arguments(parser)
+
+
+def add_replay_tuning_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options that replay and the benchmark share: depth stride, torch threads, progress bar."""
     parser.add_argument(
         "--depth-stride",
         type=int,
