@@ -162,14 +162,21 @@ def cmd_tick(args: argparse.Namespace) -> int:
     if args.ticks < 1:
         return _fail(f"dream-bt tick: --ticks must be at least 1, not {args.ticks}")
     rules = load_mock_rules(args.mock) if args.mock else None
-    records = tick_trace(
-        args.tree,
-        ticks=args.ticks,
-        tree_id=args.tree_id,
-        mock=rules,
-        period_ms=args.period_ms,
-        palettes=args.nodes,
-    )
+    try:
+        records = tick_trace(
+            args.tree,
+            ticks=args.ticks,
+            tree_id=args.tree_id,
+            mock=rules,
+            period_ms=args.period_ms,
+            palettes=args.nodes,
+        )
+    except MissingImplementationError as exc:
+        ids = ", ".join(exc.node_ids)
+        return _fail(
+            f"dream-bt tick: {args.tree} uses nodes that have no behaviour here ({ids}); replace them with "
+            "scripted leaves: --mock RULES (README: Testing trees without a robot)"
+        )
     if args.json:
         for record in records:
             print(record.to_json())
@@ -465,11 +472,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (TreeFileError, TreeRuntimeError) as exc:
         print(exc, file=sys.stderr)
         return EXIT_BAD_INPUT
+    except MissingImplementationError as exc:
+        print(f"dream-bt: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
     except KeyboardInterrupt:
         print("dream-bt: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         return EXIT_OK
+    except Exception as exc:  # a bug, not bad input: one paragraph, and the traceback on request
+        if os.environ.get("DREAM_BT_DEBUG"):
+            raise
+        print(
+            f"dream-bt: internal error ({type(exc).__name__}: {exc}); this is a bug in dream-bt, please report it "
+            "with the command that caused it (DREAM_BT_DEBUG=1 shows the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_FAILURE
 
 
 if __name__ == "__main__":

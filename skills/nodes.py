@@ -18,9 +18,9 @@ from dream_bt.treemodel import NodeModel, PortModel
 if TYPE_CHECKING:
     from dream_bt.registry import NodeRegistry
 
-_NAVIGATION = "its behaviour comes with the navigation skills (ROADMAP.md: Navigation skills)"
-_MANIPULATION = "its behaviour comes with the manipulation skills (ROADMAP.md: Manipulation skills)"
-_LOCALIZER = "its behaviour comes with the hybrid localizer and the navigation skills (ROADMAP.md)"
+_NAVIGATION = "its behaviour comes with the navigation skills (README: Status)"
+_MANIPULATION = "its behaviour comes with the manipulation skills (README: Status)"
+_LOCALIZER = "its behaviour comes with the localization and navigation skills (README: Status)"
 
 
 def _query(description: str = "what to find, as the user said it") -> PortModel:

@@ -184,3 +184,24 @@ def test_room_commands_are_listed() -> None:
     result = run_cli("--help")
     for command in ("run", "validate", "show", "convert", "nodes", "tick", "scene", "replay", "bench"):
         assert command in result.stdout
+
+
+def test_tick_without_mocks_on_unimplemented_leaves_says_to_script_them(repo_root: Path) -> None:
+    result = run_cli("tick", str(repo_root / "trees/pick_and_place.xml"))
+    assert result.returncode == 2
+    assert "have no behaviour here (Explore, Localize, Navigate, Pickup, Place, Reacquire)" in result.stderr
+    assert "--mock RULES" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_an_internal_error_is_one_paragraph_unless_debugging(monkeypatch: pytest.MonkeyPatch) -> None:
+    import dream_bt.cli as cli
+
+    def broken(args: object) -> int:
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(cli, "cmd_nodes", broken)
+    monkeypatch.delenv("DREAM_BT_DEBUG", raising=False)
+    assert cli.main(["nodes"]) == 1
+    monkeypatch.setenv("DREAM_BT_DEBUG", "1")
+    with pytest.raises(RuntimeError, match="boom"):
+        cli.main(["nodes"])
