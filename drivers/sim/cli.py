@@ -7,9 +7,12 @@ Runnable on its own: ``python -m drivers.sim.cli --list``, ``python -m drivers.s
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import math
 import sys
 from collections.abc import Sequence
 
+from drivers.interfaces import Pose2D
 from drivers.sim.scene import SceneError, list_scenes, load_scene
 
 
@@ -25,6 +28,28 @@ def add_scene_arguments(parser: argparse.ArgumentParser) -> None:
         "intrinsics, pose)",
     )
     parser.add_argument("--seed", type=int, default=0, help="the simulator's seed for --frame (default 0)")
+    parser.add_argument(
+        "--at",
+        type=_pose_argument,
+        metavar="X,Y,YAW",
+        help="for --frame: put the base here instead of the start pose (metres, degrees)",
+    )
+    parser.add_argument(
+        "--arm",
+        choices=("look_ahead", "home"),
+        default="look_ahead",
+        help="for --frame: the arm's configuration (default look_ahead: the camera 40 degrees down)",
+    )
+
+
+def _pose_argument(text: str) -> Pose2D:
+    """``X,Y,YAW`` (metres, degrees) as a base pose."""
+    parts = text.split(",")
+    try:
+        x, y, yaw = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not X,Y,YAW (three numbers: metres, metres, degrees)") from None
+    return Pose2D(x, y, math.radians(yaw))
 
 
 def run_scene(args: argparse.Namespace) -> int:
@@ -56,10 +81,12 @@ def run_scene(args: argparse.Namespace) -> int:
         did = True
     if args.frame:
         from drivers.sim.recording import write_single_frame
-        from drivers.sim.simulator import Simulator
+        from drivers.sim.simulator import SimConfig, Simulator
 
+        if args.at is not None:
+            scene = dataclasses.replace(scene, start=args.at)
         try:
-            sim = Simulator(scene, seed=args.seed)
+            sim = Simulator(scene, seed=args.seed, config=SimConfig(arm_start=args.arm))
         except ValueError as e:
             print(str(e), file=sys.stderr)
             return 2

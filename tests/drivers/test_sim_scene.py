@@ -200,3 +200,20 @@ def test_cli_list_png_frame_and_errors(tmp_path: Path, capsys: pytest.CaptureFix
     err = capsys.readouterr().err
     assert err.startswith(f"{bad}:4: ")
     assert scene_main([str(tmp_path / "missing.yaml")]) == 2
+
+
+def test_cli_frame_at_another_pose(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    here = tmp_path / "here"
+    assert scene_main(["S1", "--frame", str(here), "--at", "2,4.6,90", "--arm", "home"]) == 0
+    pose = np.loadtxt(here / "frames" / "frame-000000.pose.txt")
+    start = np.loadtxt(_start_frame(tmp_path) / "frames" / "frame-000000.pose.txt")
+    assert np.linalg.norm(pose[:2, 3] - start[:2, 3]) > 1.0  # the camera moved with the base
+    capsys.readouterr()
+    assert scene_main(["S1", "--frame", str(tmp_path / "inside"), "--at", "2,6.2,0"]) == 2  # inside table_1
+    assert "collides with an obstacle" in capsys.readouterr().err
+
+
+def _start_frame(tmp_path: Path) -> Path:
+    start = tmp_path / "start"
+    assert scene_main(["S1", "--frame", str(start)]) == 0
+    return start
