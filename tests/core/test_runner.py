@@ -196,10 +196,11 @@ def test_sigterm_halts_the_tree_like_ctrl_c() -> None:
             os.kill(os.getpid(), signal.SIGTERM)
 
     runner.step = step
+    before = signal.getsignal(signal.SIGTERM)
     result = runner.run()
     assert result.status == "INTERRUPTED" and result.reason == "interrupted by SIGTERM"
     assert FakeDrive.log == ["start", "motors stopped"]
-    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # the handler is given back
+    assert signal.getsignal(signal.SIGTERM) == before  # the handler is given back
 
 
 def test_the_live_view_redraws_the_tree_with_statuses_on_a_terminal() -> None:
