@@ -90,14 +90,16 @@ class NodeRegistry:
     def register(self, cls: type[BTNode], *, origin: str = "builtin", node_id: str | None = None) -> None:
         """Register an implemented node class under its ``BT_ID`` (or ``node_id``).
 
+        A type that was only declared (its ports known, no behaviour yet) is replaced by the implementation.
+
         Raises:
-            ValueError: when another class already has that id.
+            ValueError: when another class already implements that id.
         """
         model = model_from_class(cls)
         if node_id is not None:
             model = replace(model, id=node_id)
         existing = self._types.get(model.id)
-        if existing is not None and existing.cls is not cls:
+        if existing is not None and existing.cls is not None and existing.cls is not cls:
             raise ValueError(f"node type '{model.id}' is registered twice ({existing.origin} and {origin})")
         self._types[model.id] = NodeType(model, cls, origin, "", cls.MIN_CHILDREN, cls.MAX_CHILDREN)
 

@@ -75,3 +75,26 @@ def test_placeholders_do_not_override_registered_nodes() -> None:
 
 def test_closest_names() -> None:
     assert default_registry().closest("reactivesequense")[0] == "ReactiveSequence"
+
+
+def test_an_implementation_replaces_a_declared_type_but_not_another_implementation() -> None:
+    import pytest
+    from py_trees.common import Status
+
+    from dream_bt.nodes.base import BTAction
+
+    class Navigate(BTAction):
+        def update(self) -> Status:
+            return Status.SUCCESS
+
+    registry = default_registry()
+    registry.register(Navigate, origin="test")
+    navigate = registry.get("Navigate")
+    assert navigate is not None and navigate.implemented and navigate.cls is Navigate
+
+    class Sequence(BTAction):
+        def update(self) -> Status:
+            return Status.SUCCESS
+
+    with pytest.raises(ValueError, match="registered twice"):
+        registry.register(Sequence, origin="test")
