@@ -230,3 +230,27 @@ def test_without_a_terminal_the_live_view_prints_one_line_per_change() -> None:
     lines = out.getvalue().splitlines()
     assert lines[0] == "t=    0.00s  T/s: IDLE -> RUNNING"
     assert "t=    0.10s  T/s/nap: RUNNING -> SUCCESS" in lines
+
+
+def test_leaves_receive_their_resources_at_setup() -> None:
+    seen: dict[str, object] = {}
+
+    class NeedsRobot(BTAction):
+        BT_ID = "NeedsRobot"
+
+        def setup(self, **kwargs: object) -> None:
+            seen.update(kwargs)
+
+        def update(self) -> Status:
+            return Status.SUCCESS
+
+    registry = default_registry()
+    registry.register(NeedsRobot, origin="test")
+    library = library_from_source(
+        '<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence><NeedsRobot/></Sequence></BehaviorTree></root>'
+    )
+    tree = build_tree(library, registry)
+    robot, memory = object(), object()
+    tree.setup(robot=robot, memory=memory)
+    assert seen["robot"] is robot and seen["memory"] is memory
+    assert tree.tick() == Status.SUCCESS
