@@ -29,9 +29,10 @@ from drivers.sim.scene import HumanSpec
 from drivers.sim.simulator import Simulator, make_sim
 from drivers.sim.slam import SlamConfig
 from memory.config import MemoryConfig
-from memory.localizer.interfaces import ImageEncoder, ImageView
+from memory.localizer.interfaces import ImageEncoder
 from memory.localizer.sim_models import RenderedFrames, normalise_label
 from memory.spatial_memory import SpatialMemory
+from skills.perception import integrate_frame, is_slam_frame
 
 # wrist pitch (joint 5, rad) → camera pitch below the horizon (deg), from the robot model at LOOK_AHEAD
 _PITCH_TABLE = ((0.3, -6.3), (0.5, 5.2), (0.7, 16.7), (0.9, 28.1), (1.11, 40.2))
@@ -281,41 +282,24 @@ class TourDriver:
         if self.writer is not None:
             self.writer.add_updates(updates)
         frame = sim.robot.camera.latest_frame()
-        every = sim.cfg.slam_every_n_frames
         for _ in range(8):  # the memory takes SLAM's frames (5 Hz), the only ones that can be keyframes
-            if frame.frame_id % every == 0:
+            if is_slam_frame(sim, frame):
                 break
             sim.step(1.0 / sim.cfg.control_hz)
             frame = sim.robot.camera.latest_frame()
         if frame.frame_id in r.true_poses:
             return
-        est = slam.estimate(frame.frame_id)
-        inst = sim.ground_truth.instance_ids(frame.frame_id)
         r.true_poses[frame.frame_id] = sim.ground_truth.camera_pose(frame.frame_id)
+        inst = sim.ground_truth.instance_ids(frame.frame_id)
+        est = integrate_frame(sim, r.memory, self.encoder, r.frames, frame)
         if self.writer is not None:
             self.writer.add_frame(frame, est, r.true_poses[frame.frame_id])
-        r.frames.add(frame.frame_id, inst)
-        view = ImageView(frame.frame_id, frame.color, frame.depth, frame.K, est.T_map_camera)
-        feats = self.encoder.encode_patches(view)
-        r.memory.add_frame(
-            frame.color,
-            frame.depth,
-            frame.K,
-            est.T_map_camera,
-            frame.stamp,
-            feats,
-            is_keyframe=est.is_keyframe,
-            obs_id=frame.frame_id,
-        )
         r.n_frames += 1
         ids, counts = np.unique(inst, return_counts=True)
         for iid, n in zip(ids.tolist(), counts.tolist(), strict=True):
             label = self._labels.get(iid)
             if label is not None:
                 r.seen_pixels[label] = r.seen_pixels.get(label, 0) + int(n)
-        # the simulated models only need frames whose image the memory still stores
-        stored = {o.obs_id for o in r.memory.observations if o.color_jpeg is not None}
-        r.frames.forget([i for i in r.frames.ids() if i not in stored])
 
     # ------------------------------------------------------------ motion
     def _command(self, vx: float, vy: float, wz: float) -> bool:

@@ -1,0 +1,83 @@
+"""Perception beside the tree, in the simulator: SLAM's frames go into the memory, pose-graph updates into RMP.
+
+On the robot, every RGB-D frame that SLAM processes (5 Hz in the paper) is integrated into the memory with its
+estimated pose, and every pose-graph update goes to RMP. In the simulator this runs in the tick's thread,
+stepped by the simulated clock, so that a seeded run is reproducible. The simulated perception models read
+the rendered frame's instance ids (simulated perception's ground truth) through `RenderedFrames`, which keeps
+only the frames whose image the memory still stores.
+"""
+
+from __future__ import annotations
+
+from drivers.interfaces import RGBDFrame, SlamEstimate
+from drivers.sim.simulator import Simulator
+from memory.localizer.interfaces import ImageEncoder, ImageView
+from memory.localizer.sim_models import RenderedFrames
+from memory.spatial_memory import SpatialMemory
+
+
+def is_slam_frame(sim: Simulator, frame: RGBDFrame) -> bool:
+    """Whether SLAM processes this camera frame (only those get estimates and can be keyframes)."""
+    return frame.frame_id % sim.cfg.slam_every_n_frames == 0
+
+
+def integrate_frame(
+    sim: Simulator, memory: SpatialMemory, encoder: ImageEncoder, frames: RenderedFrames, frame: RGBDFrame
+) -> SlamEstimate:
+    """Add one SLAM frame to the memory with SLAM's pose and the encoder's patch features.
+
+    Returns:
+        SLAM's estimate for the frame.
+    """
+    estimate = sim.robot.slam.estimate(frame.frame_id)
+    frames.add(frame.frame_id, sim.ground_truth.instance_ids(frame.frame_id))
+    view = ImageView(frame.frame_id, frame.color, frame.depth, frame.K, estimate.T_map_camera)
+    memory.add_frame(
+        frame.color,
+        frame.depth,
+        frame.K,
+        estimate.T_map_camera,
+        frame.stamp,
+        encoder.encode_patches(view),
+        is_keyframe=estimate.is_keyframe,
+        obs_id=frame.frame_id,
+    )
+    # The simulated models only need the frames whose image the memory still stores.
+    stored = {o.obs_id for o in memory.observations if o.color_jpeg is not None}
+    frames.forget([i for i in frames.ids() if i not in stored])
+    return estimate
+
+
+class SimPerception:
+    """Feeds a memory from a simulator: call :meth:`update` after every simulator step.
+
+    Args:
+        sim: the simulator.
+        memory: the memory to feed.
+        encoder: the image encoder (the simulated one reads `frames`).
+        frames: the rendered-frame store shared with the simulated models.
+    """
+
+    def __init__(self, sim: Simulator, memory: SpatialMemory, encoder: ImageEncoder, frames: RenderedFrames) -> None:
+        self.sim = sim
+        self.memory = memory
+        self.encoder = encoder
+        self.frames = frames
+        self.last_frame_id: int | None = None
+        self.integrated = 0
+
+    def update(self) -> int | None:
+        """Apply new pose-graph updates, and integrate the newest frame if SLAM processed it and it is new.
+
+        Returns:
+            the id of the frame integrated, or None.
+        """
+        for update in self.sim.robot.slam.poll_updates():
+            self.memory.apply_pose_graph_update(update.poses)
+        frame = self.sim.robot.camera.latest_frame()
+        if frame.frame_id == self.last_frame_id or not is_slam_frame(self.sim, frame):
+            return None
+        integrate_frame(self.sim, self.memory, self.encoder, self.frames, frame)
+        self.last_frame_id = frame.frame_id
+        self.integrated += 1
+        return frame.frame_id
