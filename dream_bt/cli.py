@@ -217,11 +217,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     registry = _registry_for(library)
     if args.mock:
         library = apply_mock_rules(library, load_mock_rules(args.mock))
-        args.backend = "none"  # scripted leaves drive no robot
-    elif args.backend == "ros2":
+    if args.backend == "ros2":
         return _fail(
             "dream-bt run: the ROS 2 backend is not in this version; it comes with the ROS 2 drivers "
-            "(ROADMAP.md: ROS 2 backend). Use --backend sim.",
+            "(README: Status). Use --backend sim, or --backend none to run without a robot.",
             EXIT_FAILURE,
         )
     simulated = args.backend in ("sim", "none")
@@ -253,14 +252,35 @@ def cmd_run(args: argparse.Namespace) -> int:
     env = ScopeEnvironment(tree.scope)
     for key, value in task.blackboard().items():
         env.set(key, value)
+    session = None
+    if args.backend == "sim":
+        from skills.session import SimSession
+
+        try:
+            session = SimSession.start(args.scene, args.seed, config.memory, config.localizer, config)
+        except ValueError as exc:  # a malformed scene file (path:line: ...), a start pose in furniture
+            tree.dispose()
+            return _fail(str(exc))
+        tree.setup(**session.resources())
     log = EventLog(run_dir / "events.jsonl")
     live = None if args.quiet else LiveView(registry)
-    runner = Runner(tree, rate_hz=rate, max_time_s=max_time, event_log=log, live=live, realtime=args.realtime)
+    runner = Runner(
+        tree,
+        rate_hz=rate,
+        max_time_s=max_time,
+        event_log=log,
+        live=live,
+        realtime=args.realtime,
+        step=session.step if session is not None else None,
+        on_stop=session.stop if session is not None else None,
+    )
     print(
         f"dream-bt: {task.pick!r} -> {task.place!r}; tree {tree.tree_id} from {args.tree}; logs in {run_dir}",
         file=sys.stderr,
     )
     result = runner.run()
+    if session is not None:
+        result.extra["simulator"] = session.summary()
     write_result(result, run_dir)
     print_result(result)
     tree.dispose()
@@ -386,7 +406,12 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     p.add_argument("instruction", help='what to do, e.g. "put the orange into the green bowl"')
     p.add_argument("--tree", type=Path, default=default_tree_path(), help="the task tree (default: %(default)s)")
     p.add_argument("--tree-id", help="the tree to run (default: the file's main tree)")
-    p.add_argument("--backend", choices=("sim", "ros2", "none"), default="sim", help="where to run (default: sim)")
+    p.add_argument(
+        "--backend",
+        choices=("sim", "ros2", "none"),
+        default="sim",
+        help="the built-in simulator (default), a ROS 2 robot, or none (scripted leaves only)",
+    )
     p.add_argument("--scene", default="S1", help="the simulator's scene (default: %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="the simulator's seed")
     p.add_argument("--rate", type=float, help="ticks per second of robot time (default: the configuration's, 10)")

@@ -4,6 +4,8 @@ The file is YAML with one section per part; every key is optional and every unkn
 
     runner:     {rate_hz: 10.0, max_time_s: 900.0}
     memory:     {voxel_size: 0.05, tau_trans: 0.1, l_mc: 500, ...}     # memory.config.MemoryConfig
+    localizer:  {retrieval_threshold: 0.05, detector_threshold: 0.15, siglip_path: ..., ...}
+                                                                       # memory.localizer.config.LocalizerConfig
     navigation: {docking_distance: 0.85, horizon_waypoints: 16, ...}   # skills.config.NavigationConfig
     manipulation: {pregrasp_offset: 0.25, gripper_step: 0.005, ...}    # skills.config.ManipulationConfig
 
@@ -24,6 +26,7 @@ import yaml
 from dream_bt.errors import SourceLocation, TreeFileError
 from dream_bt.yaml_format import prescan_yaml
 from memory.config import MemoryConfig
+from memory.localizer.config import LocalizerConfig
 from skills.config import ManipulationConfig, NavigationConfig
 
 
@@ -46,6 +49,7 @@ class DreamConfig:
 
     runner: RunnerConfig = field(default_factory=RunnerConfig)
     memory: MemoryConfig = field(default_factory=MemoryConfig)
+    localizer: LocalizerConfig = field(default_factory=LocalizerConfig)
     navigation: NavigationConfig = field(default_factory=NavigationConfig)
     manipulation: ManipulationConfig = field(default_factory=ManipulationConfig)
 
@@ -54,8 +58,16 @@ class DreamConfig:
         out: dict[str, dict[str, Any]] = {}
         for section in dataclasses.fields(self):
             values = dataclasses.asdict(getattr(self, section.name))
-            out[section.name] = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}
+            out[section.name] = {k: _plain(v) for k, v in values.items()}
         return out
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, tuple):
+        return list(value)
+    if isinstance(value, Path):
+        return str(value)
+    return value
 
 
 class ConfigError(TreeFileError):
@@ -152,6 +164,10 @@ def _coerce(value: Any, hint: Any) -> Any:
         if not isinstance(value, str):
             raise TypeError(f"expected text, not {value!r}")
         return value
+    if hint is Path:
+        if not isinstance(value, str):
+            raise TypeError(f"expected a path, not {value!r}")
+        return Path(value)
     return value
 
 

@@ -74,7 +74,8 @@ class Runner:
         rate_hz: ticks per second of robot time (the paper's control loop runs at 10 Hz here).
         max_time_s: robot-time limit; the run ends as TIMEOUT after it.
         event_log: where status changes go.
-        step: called before each tick with the period, to advance a simulator and integrate perception.
+        step: called before each tick with the robot time passed since the previous call (0 before the first
+            tick), to bring a simulator to the tick's time and integrate perception.
         on_stop: called once when the run ends for any reason but success, after the tree is halted:
             stop the base and the arm here.
         live: a live terminal view, or ``None``.
@@ -124,6 +125,7 @@ class Runner:
             with contextlib.suppress(ValueError):  # not the main thread: signals stay with the caller
                 previous[signum] = signal.signal(signum, self._handle_signal)
         wall_start = time.monotonic()
+        stepped_to = clock.now()
         ticks = 0
         result: RunResult | None = None
         try:
@@ -139,7 +141,9 @@ class Runner:
                 tick_started = time.monotonic()
                 try:
                     if self.step is not None:
-                        self.step(self.period)
+                        now = clock.now()
+                        self.step(now - stepped_to)
+                        stepped_to = now
                     status = self.tree.tick()
                 except KeyboardInterrupt:
                     result = self._stop("INTERRUPTED", "interrupted by SIGINT", ticks)

@@ -24,6 +24,9 @@ from memory.localizer.real_models import ModelFolderError, offline_hub
 def _load(path: str, device: str) -> Any:
     with offline_hub():
         from sentence_transformers import SentenceTransformer
+        from transformers.utils import logging as transformers_logging
+
+        transformers_logging.disable_progress_bar()  # a weight-loading bar per run is noise in logs and live views
 
         return SentenceTransformer(path, device=device, local_files_only=True)
 

@@ -1,0 +1,112 @@
+"""The simulator as the robot of a run: its devices, and the memory and localizer that perception feeds.
+
+``dream-bt run`` builds a session for ``--backend sim`` and hands it to the tree and the runner:
+
+* ``tree.setup(**session.resources())`` gives every leaf the robot (``drivers.interfaces.Robot``), the memory,
+  the localizer and the configuration;
+* ``Runner(step=session.step, on_stop=session.stop)`` advances the simulator one period before each tick,
+  integrates the frames SLAM processed into the memory (perception beside the tree), and stops the base, the
+  arm and the gripper when a run ends any other way than success.
+
+The perception models are the simulated ones (docs/localizer.md); the text encoder is the real MiniLM.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+from drivers.interfaces import Robot
+from drivers.sim.scene import HumanSpec
+from drivers.sim.simulator import Simulator, make_sim
+from memory.config import MemoryConfig
+from memory.localizer.config import LocalizerConfig
+from memory.localizer.minilm import MiniLMTextEncoder
+from memory.localizer.pipeline import HybridLocalizer
+from memory.localizer.sim_models import RenderedFrames, SimDetector, SimImageEncoder, SimVerifier
+from memory.spatial_memory import SpatialMemory
+from skills.bench.tour import instance_labels
+from skills.perception import SimPerception
+
+
+@dataclass
+class SimSession:
+    """A running simulator with its perception, memory and localizer."""
+
+    sim: Simulator
+    memory: SpatialMemory
+    localizer: HybridLocalizer
+    perception: SimPerception
+    config: Any = None
+
+    @classmethod
+    def start(
+        cls,
+        scene: str = "S1",
+        seed: int = 0,
+        memory_config: MemoryConfig | None = None,
+        localizer_config: LocalizerConfig | None = None,
+        config: Any = None,
+        width: int = 640,
+        height: int = 480,
+        human: HumanSpec | None = None,
+    ) -> SimSession:
+        """Load a scene and set up perception.
+
+        Args:
+            scene: S1..S4 or a scene file.
+            seed: the simulator's and the simulated models' seed.
+            memory_config: the memory's parameters (its feature dimension becomes the encoder's).
+            localizer_config: the localizer's parameters.
+            config: the whole configuration, handed to the leaves as ``config``.
+            width, height: the wrist camera's resolution.
+            human: replaces the scene's human (e.g. ``HumanSpec(mode="never")``).
+
+        Raises:
+            SceneError: a malformed scene file (``path:line: ...``).
+            ValueError: a start pose that collides, or other bad settings.
+            ModelFolderError: the text encoder's model folder is missing.
+        """
+        overrides: dict[str, Any] = {"width": width, "height": height}
+        if human is not None:
+            overrides["human"] = human
+        sim = make_sim(scene, seed=seed, **overrides)
+        text = MiniLMTextEncoder()
+        frames = RenderedFrames(instance_labels(sim))
+        encoder = SimImageEncoder(text, frames, seed=seed)
+        memory = SpatialMemory(dataclasses.replace(memory_config or MemoryConfig(), feature_dim=encoder.dim))
+        localizer = HybridLocalizer(
+            memory, text, SimDetector(text, frames, seed=seed), SimVerifier(frames, seed=seed), localizer_config
+        )
+        return cls(sim, memory, localizer, SimPerception(sim, memory, encoder, frames), config)
+
+    @property
+    def robot(self) -> Robot:
+        """The simulated robot's devices."""
+        return self.sim.robot
+
+    def resources(self) -> dict[str, Any]:
+        """What the leaves receive in ``setup(**resources)``."""
+        return {"robot": self.robot, "memory": self.memory, "localizer": self.localizer, "config": self.config}
+
+    def step(self, dt: float) -> None:
+        """Advance the simulator by one tick's period and integrate what SLAM processed."""
+        self.sim.step(dt)
+        self.perception.update()
+
+    def stop(self, reason: str) -> None:
+        """Stop every device that can move."""
+        self.robot.base.stop()
+        self.robot.arm.stop()
+        self.robot.gripper.stop()
+
+    def summary(self) -> dict[str, Any]:
+        """What the run's result records about the world and the memory."""
+        return {
+            "scene": self.sim.scene.name,
+            "robot_time_s": round(self.sim.time, 3),
+            "frames_integrated": self.perception.integrated,
+            "voxels": len(self.memory),
+            "memory_mb": round(self.memory.footprint_bytes() / 1e6, 1),
+        }
