@@ -53,3 +53,14 @@ def test_bad_files_are_refused_at_their_line(tmp_path: Path, text: str, line: in
         load_config(path)
     assert str(info.value).startswith(f"{path}:{line}: ")
     assert words in str(info.value)
+
+
+def test_the_localizer_section_takes_model_folders(tmp_path: Path) -> None:
+    path = tmp_path / "c.yaml"
+    path.write_text("localizer:\n  siglip_path: /models/siglip\n  detector_threshold: 0.2\n")
+    config = load_config(path)
+    assert config.localizer.siglip_path == Path("/models/siglip")
+    assert config.localizer.detector_threshold == 0.2 and config.localizer.retrieval_threshold == 0.05
+    path.write_text("localizer:\n  siglip_path: 3\n")
+    with pytest.raises(ConfigError, match="expected a path"):
+        load_config(path)
