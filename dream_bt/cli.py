@@ -281,6 +281,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     result = runner.run()
     if session is not None:
         result.extra["simulator"] = session.summary()
+        session.save_map(run_dir / "map.png")
     write_result(result, run_dir)
     print_result(result)
     tree.dispose()

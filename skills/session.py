@@ -15,7 +15,11 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
+
+import numpy as np
+from PIL import Image
 
 from drivers.interfaces import Robot
 from drivers.sim.scene import HumanSpec
@@ -100,6 +104,24 @@ class SimSession:
         self.robot.base.stop()
         self.robot.arm.stop()
         self.robot.gripper.stop()
+
+    def save_map(self, path: Path, scale: int = 4) -> bool:
+        """Draw the memory's 2D map (obstacle dark, navigable light, frontier blue, unknown grey) as a PNG.
+
+        Returns:
+            False when the memory is still empty (nothing is written).
+        """
+        if len(self.memory) == 0:
+            return False
+        maps = self.memory.grid_maps()
+        image = np.full((*maps.shape, 3), 200, dtype=np.uint8)
+        image[maps.navigable] = (245, 245, 240)
+        image[maps.frontier] = (90, 150, 230)
+        image[maps.obstacle] = (40, 40, 40)
+        # Rows of the picture run along the grid's second axis, upwards, so that it reads like a floor plan.
+        picture = np.flipud(image.transpose(1, 0, 2)).repeat(scale, axis=0).repeat(scale, axis=1)
+        Image.fromarray(picture).save(path)
+        return True
 
     def summary(self) -> dict[str, Any]:
         """What the run's result records about the world and the memory."""

@@ -100,6 +100,7 @@ def test_run_in_the_simulator_with_scripted_skills(tmp_path: Path, repo_root: Pa
     assert saved["status"] == "SUCCESS"
     assert saved["extra"]["simulator"]["scene"] == "S2"
     assert saved["extra"]["simulator"]["frames_integrated"] >= 3
+    assert (run_dir / "map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # the memory's 2D map
 
 
 def test_a_bad_scene_is_reported_at_its_line(tmp_path: Path, repo_root: Path) -> None:
