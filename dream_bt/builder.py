@@ -7,7 +7,6 @@ types once, parses precondition and postcondition scripts, and gives each ``<Sub
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -69,10 +68,6 @@ class BuiltTree:
     def blackboard(self) -> dict[str, Any]:
         """The root blackboard's entries."""
         return self.scope.entries()
-
-    def walk(self) -> Iterator[BTNode]:
-        """All nodes, depth first."""
-        return iter(self.nodes)
 
     def dispose(self) -> None:
         """Remove this tree's entries from the process-wide py_trees blackboard."""

@@ -131,10 +131,10 @@ class Runner:
         try:
             while result is None:
                 if self._stop_signal is not None:
-                    result = self._stop("INTERRUPTED", f"interrupted by {self._stop_signal}", ticks)
+                    result = self._stop("INTERRUPTED", f"interrupted by {self._stop_signal}")
                     break
                 if clock.now() >= self.max_time_s:
-                    result = self._stop("TIMEOUT", f"no result after {self.max_time_s:g} s of robot time", ticks)
+                    result = self._stop("TIMEOUT", f"no result after {self.max_time_s:g} s of robot time")
                     break
                 ticks += 1
                 self.event_log.begin_tick(ticks, clock.now())
@@ -146,19 +146,19 @@ class Runner:
                         stepped_to = now
                     status = self.tree.tick()
                 except KeyboardInterrupt:
-                    result = self._stop("INTERRUPTED", "interrupted by SIGINT", ticks)
+                    result = self._stop("INTERRUPTED", "interrupted by SIGINT")
                     break
                 except Exception as exc:  # a fault mid-task: stop safely and say why
                     node = exc.node_path if isinstance(exc, TreeRuntimeError) else None
                     self.event_log.note("fault", error=str(exc), traceback=traceback.format_exc())
-                    result = self._stop("ERROR", str(exc), ticks, failed_node=node)
+                    result = self._stop("ERROR", str(exc), failed_node=node)
                     break
                 root = "SKIPPED" if status == SKIPPED else status_name(status)
                 self.event_log.end_tick(root)
                 if self.live is not None:
                     self.live.update(self.tree, clock.now(), ticks)
                 if status in (Status.SUCCESS, Status.FAILURE) or status == SKIPPED:
-                    result = self._finish(root, ticks)
+                    result = self._finish(root)
                     break
                 if simulated:
                     assert isinstance(clock, SimulatedClock)
@@ -178,7 +178,7 @@ class Runner:
             self.live.close(self.tree, result)
         return result
 
-    def _finish(self, root: str, ticks: int) -> RunResult:
+    def _finish(self, root: str) -> RunResult:
         if root == "SUCCESS":
             return RunResult("SUCCESS", "the tree succeeded")
         failure = self.event_log.last_failure()
@@ -188,7 +188,7 @@ class Runner:
         reason = failure.get("feedback") or f"{failure['id']} failed"
         return RunResult("FAILURE", reason, failure["node"])
 
-    def _stop(self, status: str, reason: str, ticks: int, failed_node: str | None = None) -> RunResult:
+    def _stop(self, status: str, reason: str, failed_node: str | None = None) -> RunResult:
         self.event_log.note(reason)
         try:
             self.tree.halt()

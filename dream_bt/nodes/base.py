@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar, Final
 
 from py_trees import behaviour, common, composites, decorators
-from py_trees.ports import NoDataAvailable, PortInformation, PortsMixin
+from py_trees.ports import PortInformation, PortsMixin
 
 from dream_bt.blackboard import Scope, ScopeEnvironment
 from dream_bt.clock import Clock, SimulatedClock
@@ -224,15 +224,6 @@ class BTNode(PortsMixin):
             return coerce(value, info.data_type)
         except TypeError as exc:
             raise self.runtime_error(f"input port '{port}' expects {type_name(info.data_type)}: {exc}") from None
-
-    def read_or(self, port: str, fallback: Any) -> Any:
-        """Like :meth:`read`, but ``fallback`` when the port has no value at all."""
-        try:
-            return self.read(port)
-        except (TreeRuntimeError, NoDataAvailable):
-            if self.blackboard_client.exists(port):
-                raise
-            return fallback
 
     def write(self, port: str, value: Any) -> None:
         """Write an output port."""
