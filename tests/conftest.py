@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import pytest
@@ -11,6 +12,9 @@ import pytest
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
+
+# Shared helpers (tests/cli_helpers.py) import as top-level modules in every room's tests.
+sys.path.insert(0, str(Path(__file__).parent))
 
 
 def _shared_dir() -> Path:

@@ -3,23 +3,14 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from cli_helpers import run_cli, write_skill_rules  # type: ignore[import-not-found]
 from tests_core_helpers import COMPANIONS, PALETTE  # type: ignore[import-not-found]
 
 from dream_bt.cli import main
-
-
-def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-    return subprocess.run(
-        [sys.executable, "-m", "dream_bt.cli", *args], capture_output=True, text=True, cwd=cwd, env=env, timeout=120
-    )
 
 
 def test_validate_ok_and_exit_0(repo_root: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -160,13 +151,7 @@ def test_run_rejects_an_instruction_it_cannot_parse() -> None:
 
 
 def test_run_with_scripted_skills_writes_the_run_folder(repo_root: Path, tmp_path: Path) -> None:
-    rules = tmp_path / "rules.yaml"
-    rules.write_text(
-        "- {type: Pickup, with: ScriptedStatus, pattern: RRS}\n"
-        + "".join(
-            f"- {{type: {t}, with: AlwaysSuccess}}\n" for t in ("Localize", "Navigate", "Place", "Explore", "Reacquire")
-        )
-    )
+    rules = write_skill_rules(tmp_path / "rules.yaml", Pickup="RRS")
     run_dir = tmp_path / "run"
     result = run_cli("run", "put the orange into the green bowl", "--mock", str(rules), "--run-dir", str(run_dir))
     assert result.returncode == 0, result.stderr

@@ -10,6 +10,7 @@ import sys
 import threading
 from pathlib import Path
 
+from cli_helpers import cli_env, write_skill_rules  # type: ignore[import-not-found]
 from py_trees.common import Status
 
 from dream_bt.builder import build_tree
@@ -132,15 +133,9 @@ def test_signals_from_another_thread_are_not_needed_for_the_runner_in_a_thread()
 
 
 def test_ctrl_c_on_the_cli_exits_130_with_the_log_flushed(tmp_path: Path, repo_root: Path) -> None:
-    rules = tmp_path / "rules.yaml"
-    rules.write_text(
-        "- {type: Localize, with: ScriptedStatus, pattern: R}\n"
-        + "".join(
-            f"- {{type: {t}, with: AlwaysSuccess}}\n" for t in ("Explore", "Navigate", "Pickup", "Place", "Reacquire")
-        )
-    )
+    rules = write_skill_rules(tmp_path / "rules.yaml", Localize="R")
     run_dir = tmp_path / "run"
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "PYTHONUNBUFFERED": "1"}
+    env = {**cli_env(), "PYTHONUNBUFFERED": "1"}
     process = subprocess.Popen(
         [
             sys.executable,

@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
+from cli_helpers import run_cli, write_skill_rules  # type: ignore[import-not-found]
 from py_trees.common import Status
 
 from dream_bt.builder import build_tree
@@ -65,34 +63,19 @@ def test_a_simulated_run_keeps_clocks_together_feeds_the_memory_and_stops_the_ro
 
 
 def test_run_in_the_simulator_with_scripted_skills(tmp_path: Path, repo_root: Path) -> None:
-    rules = tmp_path / "rules.yaml"
-    rules.write_text(
-        "- {type: Navigate, with: ScriptedStatus, pattern: RRRRS}\n"
-        + "".join(
-            f"- {{type: {t}, with: AlwaysSuccess}}\n" for t in ("Localize", "Explore", "Reacquire", "Pickup", "Place")
-        )
-    )
+    rules = write_skill_rules(tmp_path / "rules.yaml", Navigate="RRRRS")
     run_dir = tmp_path / "run"
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "dream_bt.cli",
-            "run",
-            "put the orange into the green bowl",
-            "--mock",
-            str(rules),
-            "--run-dir",
-            str(run_dir),
-            "--quiet",
-            "--scene",
-            "S2",
-        ],
+    result = run_cli(
+        "run",
+        "put the orange into the green bowl",
+        "--mock",
+        str(rules),
+        "--run-dir",
+        str(run_dir),
+        "--quiet",
+        "--scene",
+        "S2",
         cwd=repo_root,
-        env=env,
-        capture_output=True,
-        text=True,
         timeout=300,
     )
     assert result.returncode == 0, result.stderr
@@ -104,35 +87,20 @@ def test_run_in_the_simulator_with_scripted_skills(tmp_path: Path, repo_root: Pa
 
 
 def test_a_bad_scene_is_reported_at_its_line(tmp_path: Path, repo_root: Path) -> None:
-    rules = tmp_path / "rules.yaml"
-    rules.write_text(
-        "".join(
-            f"- {{type: {t}, with: AlwaysSuccess}}\n"
-            for t in ("Localize", "Explore", "Navigate", "Reacquire", "Pickup", "Place")
-        )
-    )
+    rules = write_skill_rules(tmp_path / "rules.yaml")
     scene = tmp_path / "bad.yaml"
     scene.write_text("name: X\nsize: [4, four]\n")
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "dream_bt.cli",
-            "run",
-            "put the orange into the green bowl",
-            "--mock",
-            str(rules),
-            "--run-dir",
-            str(tmp_path / "run"),
-            "--quiet",
-            "--scene",
-            str(scene),
-        ],
+    result = run_cli(
+        "run",
+        "put the orange into the green bowl",
+        "--mock",
+        str(rules),
+        "--run-dir",
+        str(tmp_path / "run"),
+        "--quiet",
+        "--scene",
+        str(scene),
         cwd=repo_root,
-        env=env,
-        capture_output=True,
-        text=True,
         timeout=300,
     )
     assert result.returncode == 2
