@@ -38,7 +38,8 @@ class LocalizerConfig:
         verifier_api_key_env: name of the environment variable that holds the API key (its value is never
             printed or logged); empty for a local server without authentication.
         verifier_timeout_s: per-request timeout in seconds.
-        verifier_retries: retries after a timeout, a connection error or a 5xx answer (not after a 4xx).
+        verifier_retries: retries after a timeout, a connection error, a 5xx or a 429 answer (not after another
+            4xx); a 429's Retry-After header sets the wait when longer than the backoff.
         verifier_backoff_s: first retry delay; it doubles at every retry.
         verifier_image: what the verifier sees: "box" (the whole image with the box drawn) or "crop" (the box
             with a margin).

@@ -4,14 +4,16 @@ One request per candidate: the image with the box drawn in red (or the crop arou
 and a question that asks for a short caption and a last line `Answer: True` or `Answer: False`. The answer is parsed
 strictly (`parse_answer`): anything else is a malformed answer that counts as False.
 
-Transport: `requests`, a timeout per request, retries with exponential backoff after timeouts, connection errors and
-5xx answers, none after a 4xx. The API key comes from the environment variable that the configuration names; it is
-sent in the `Authorization` header and never printed, logged or put in an exception.
+Transport: `requests`, a timeout per request, retries with exponential backoff after timeouts, connection errors,
+5xx answers and HTTP 429 (rate limited; a `Retry-After` header, in seconds or as an HTTP date, sets the wait when it
+is longer than the backoff), none after another 4xx. The API key comes from the environment variable that the
+configuration names; it is sent in the `Authorization` header and never printed, logged or put in an exception.
 """
 
 from __future__ import annotations
 
 import base64
+import email.utils
 import logging
 import os
 import re
@@ -33,11 +35,14 @@ PROMPT = (
     "exactly 'Answer: True' if it is a {query}, or 'Answer: False' if it is not."
 )
 
+MAX_RETRY_AFTER_S = 60.0
+"""A 429 whose Retry-After asks for a longer wait fails at once: a robot mid-task is better told than parked."""
+
 _ANSWER = re.compile(r"^\s*answer\s*:\s*\**\s*(true|false)\s*\**\s*\.?\s*$", re.IGNORECASE)
 
 
 class VerifierError(RuntimeError):
-    """The verifier endpoint could not be used (unreachable, timing out, 5xx after every retry, or a 4xx)."""
+    """The verifier endpoint could not be used (unreachable, timing out, 5xx or 429 after every retry, or a 4xx)."""
 
 
 class VerifierConfigError(ValueError):
@@ -90,6 +95,31 @@ def encode_candidate_image(image: ImageView, box: tuple[float, float, float, flo
     if not ok:
         raise ValueError("the candidate image could not be JPEG-encoded; expected an (H, W, 3) uint8 RGB image")
     return "data:image/jpeg;base64," + base64.b64encode(buf.tobytes()).decode("ascii")
+
+
+def retry_after_s(value: str | None, now: float | None = None) -> float | None:
+    """The wait that a `Retry-After` header asks for, in seconds (None if absent or unreadable).
+
+    Args:
+        value: the header's value: delay seconds ("2", "1.5") or an HTTP date ("Wed, 21 Oct 2026 07:28:00 GMT").
+        now: the current UNIX time for an HTTP date (default: `time.time()`).
+    """
+    if value is None or not value.strip():
+        return None
+    text = value.strip()
+    try:
+        seconds = float(text)
+    except ValueError:
+        try:
+            when = email.utils.parsedate_to_datetime(text)
+        except (TypeError, ValueError):
+            return None
+        if when is None:
+            return None
+        seconds = when.timestamp() - (time.time() if now is None else now)
+    if seconds != seconds:  # NaN
+        return None
+    return max(0.0, seconds)
 
 
 def _content_text(body: Any) -> str | None:
@@ -172,8 +202,8 @@ class ChatCompletionsVerifier:
         """Ask the endpoint whether the box shows `query`.
 
         Raises:
-            VerifierError: the endpoint is unreachable or times out or answers 5xx on every attempt, or answers
-                4xx (no retry).
+            VerifierError: the endpoint is unreachable or times out or answers 5xx or 429 on every attempt, or
+                answers another 4xx (no retry), or a 429 asks to wait more than `MAX_RETRY_AFTER_S`.
         """
         body = self.request_body(image, box, query)
         text = self.post(body)
@@ -194,11 +224,13 @@ class ChatCompletionsVerifier:
             headers["Authorization"] = f"Bearer {self._key}"
         attempts = cfg.verifier_retries + 1
         last = ""
+        wait_at_least = 0.0  # a 429's Retry-After
         for attempt in range(attempts):
             if attempt:
-                delay = cfg.verifier_backoff_s * (2 ** (attempt - 1))
+                delay = max(cfg.verifier_backoff_s * (2 ** (attempt - 1)), wait_at_least)
                 LOG.info("verifier: retry %d/%d in %.2f s after %s", attempt, cfg.verifier_retries, delay, last)
                 self._sleep(delay)
+            wait_at_least = 0.0
             try:
                 resp = self._session.post(self.url, json=body, headers=headers, timeout=cfg.verifier_timeout_s)
             except requests.Timeout:
@@ -206,6 +238,10 @@ class ChatCompletionsVerifier:
                 continue
             except requests.ConnectionError as exc:
                 last = f"connection failed ({type(exc).__name__})"
+                continue
+            if resp.status_code == 429:
+                wait_at_least = self._rate_limit_wait(resp.headers.get("Retry-After"))
+                last = "HTTP 429 (rate limited)"
                 continue
             if resp.status_code >= 500:
                 last = f"HTTP {resp.status_code}"
@@ -230,3 +266,20 @@ class ChatCompletionsVerifier:
             f"cannot use the verifier endpoint {self.url}: {last} on all {attempts} attempt(s); check that the "
             "server runs and LocalizerConfig.verifier_endpoint points to it"
         )
+
+    def _rate_limit_wait(self, header: str | None) -> float:
+        """The wait before retrying after a 429: its Retry-After (0 when absent: the backoff applies).
+
+        Raises:
+            VerifierError: when Retry-After asks for more than `MAX_RETRY_AFTER_S`.
+        """
+        wait = retry_after_s(header)
+        if wait is None:
+            return 0.0
+        if wait > MAX_RETRY_AFTER_S:
+            raise VerifierError(
+                f"the verifier endpoint {self.url} is rate limiting (HTTP 429) and asks to retry after {wait:.0f} s, "
+                f"more than the {MAX_RETRY_AFTER_S:.0f} s a robot waits; check the plan's request quota or "
+                "LocalizerConfig.verifier_endpoint"
+            )
+        return wait

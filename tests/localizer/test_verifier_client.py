@@ -23,16 +23,17 @@ from memory.localizer.verifier_client import (
     VerifierError,
     encode_candidate_image,
     parse_answer,
+    retry_after_s,
 )
 
 KEY = "sk-test-SECRET-0123456789"
 
 
 class FakeServer:
-    """An OpenAI-compatible endpoint that plays a scripted list of replies: (status, body, delay_s)."""
+    """An OpenAI-compatible endpoint that plays a scripted list of replies: (status, body, delay_s[, headers])."""
 
     def __init__(self) -> None:
-        self.replies: list[tuple[int, str, float]] = []
+        self.replies: list[tuple[Any, ...]] = []
         self.requests: list[dict[str, Any]] = []
         outer = self
 
@@ -41,7 +42,9 @@ class FakeServer:
                 length = int(self.headers.get("Content-Length", "0"))
                 body = self.rfile.read(length)
                 outer.requests.append({"path": self.path, "headers": dict(self.headers), "body": json.loads(body)})
-                status, text, delay = outer.replies.pop(0) if outer.replies else (500, "no reply scripted", 0.0)
+                scripted = outer.replies.pop(0) if outer.replies else (500, "no reply scripted", 0.0)
+                status, text, delay = scripted[:3]
+                extra: dict[str, str] = scripted[3] if len(scripted) > 3 else {}
                 if delay:
                     time.sleep(delay)
                 data = text.encode()
@@ -49,6 +52,8 @@ class FakeServer:
                     self.send_response(status)
                     self.send_header("Content-Type", "application/json")
                     self.send_header("Content-Length", str(len(data)))
+                    for name, value in extra.items():
+                        self.send_header(name, value)
                     self.end_headers()
                     self.wfile.write(data)
                 except (BrokenPipeError, ConnectionResetError):
@@ -142,6 +147,52 @@ def test_retry_after_500_then_success(server: FakeServer, monkeypatch: pytest.Mo
     assert not verdict.accepted and not verdict.malformed and verdict.caption == "A mug."
     assert len(server.requests) == 3
     assert sleeps == pytest.approx([0.01, 0.02])  # exponential backoff
+
+
+def test_429_is_retried_after_the_wait_retry_after_asks(
+    server: FakeServer, monkeypatch: pytest.MonkeyPatch, image: ImageView
+) -> None:
+    server.replies += [
+        (429, "slow down", 0.0, {"Retry-After": "3"}),
+        (429, "slow down", 0.0),  # no header: the exponential backoff applies
+        (200, reply("A cup.\nAnswer: True"), 0.0),
+    ]
+    client, sleeps = make_client(server, monkeypatch)
+    assert client.verify(image, (0.0, 0.0, 10.0, 10.0), "cup").accepted
+    assert len(server.requests) == 3
+    assert sleeps == pytest.approx([3.0, 0.02])  # Retry-After (longer than the 0.01 s backoff), then backoff
+
+
+def test_429_on_every_attempt_raises_and_a_long_retry_after_fails_at_once(
+    server: FakeServer, monkeypatch: pytest.MonkeyPatch, image: ImageView
+) -> None:
+    server.replies += [(429, "quota", 0.0)] * 3
+    client, sleeps = make_client(server, monkeypatch)
+    with pytest.raises(VerifierError, match="HTTP 429"):
+        client.verify(image, (0.0, 0.0, 10.0, 10.0), "cup")
+    assert len(server.requests) == 3 and len(sleeps) == 2
+    server.replies += [(429, "quota", 0.0, {"Retry-After": "3600"})]
+    with pytest.raises(VerifierError, match="retry after 3600 s"):
+        client.verify(image, (0.0, 0.0, 10.0, 10.0), "cup")
+    assert len(server.requests) == 4 and len(sleeps) == 2  # no hour-long wait
+
+
+@pytest.mark.parametrize(
+    ("header", "seconds"),
+    [
+        ("2", 2.0),
+        (" 1.5 ", 1.5),
+        ("-4", 0.0),
+        ("Thu, 01 Jan 1970 00:00:10 GMT", 7.0),  # an HTTP date, 7 s after `now`
+        ("Thu, 01 Jan 1970 00:00:01 GMT", 0.0),  # already past
+        ("soon", None),
+        ("", None),
+        (None, None),
+    ],
+)
+def test_retry_after_header_values(header: str | None, seconds: float | None) -> None:
+    got = retry_after_s(header, now=3.0)
+    assert got == (pytest.approx(seconds) if seconds is not None else None)
 
 
 def test_500_on_every_attempt_raises(server: FakeServer, monkeypatch: pytest.MonkeyPatch, image: ImageView) -> None:
