@@ -45,8 +45,9 @@ class MemoryConfig:
         retain_all_features: keep the feature map of every observation (DynaMem) instead of only keyframes' and the
             last `w_rt` observations'.
         retain_all_images: keep the colour image of every observation; when False, older non-keyframes drop it.
-        retain_old_depth: keep the depth image of older non-keyframes; when False they keep only their pose,
-            intrinsics and time (nothing reads their depth again: RMP reintegrates keyframes only).
+        retain_old_depth: keep the strided depth image of older non-keyframes (bounded by `l_mc` like the rest of
+            the history), so that RMP rebuilds them at their corrected pose; when False they keep only their pose,
+            intrinsics and time, and a refresh can only move the keyframes' own points.
         feature_dim: length of a semantic feature (1152 for SigLIP so400m).
         feature_dtype: storage type of voxel and observation features ("float16" or "float32").
         jpeg_quality: quality of the stored colour JPEGs.
@@ -74,7 +75,7 @@ class MemoryConfig:
     prune: bool = True
     retain_all_features: bool = False
     retain_all_images: bool = False
-    retain_old_depth: bool = False
+    retain_old_depth: bool = True
     feature_dim: int = 1152
     feature_dtype: str = "float16"
     jpeg_quality: int = 90

@@ -155,6 +155,15 @@ class Maps2D:
         self._cache = _Layout(voxels.version, cs, slots[order], flat_sorted, starts, cells, grids)
         return self._cache
 
+    def nbytes(self) -> int:
+        """Bytes held by the cached layout and grids (0 before the first query)."""
+        lay = self._cache
+        if lay is None:
+            return 0
+        g = lay.grids
+        arrays = (lay.slots, lay.cell_of, lay.starts, lay.cells, g.obstacle, g.navigable, g.frontier, g.unknown)
+        return int(sum(a.nbytes for a in arrays) + g.max_height.nbytes)
+
     def grids(self, voxels: VoxelMap, cell_size: float | None = None) -> GridMaps:
         """The obstacle / navigable / frontier grids (cached until the voxel map changes)."""
         return self._layout(voxels, cell_size).grids

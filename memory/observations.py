@@ -4,7 +4,8 @@ Payloads are kept compressed: colour as JPEG, depth as 16-bit PNG in millimetres
 the per-patch feature map in the storage dtype. Retention (DREAM Sec. III-A, keyframe-guided pruning):
 
 - features are kept only for keyframes and the last `w_rt` observations; older non-keyframes keep geometry only:
-  pose, intrinsics and time (their colour goes unless `retain_all_images`, their depth unless `retain_old_depth`);
+  pose, intrinsics, time and the strided depth (their colour goes unless `retain_all_images`, their depth only
+  when `retain_old_depth` is False), so that RMP can rebuild them at a corrected pose;
 - with `prune`, the history holds at most `l_mc` observations (the oldest non-keyframes go first) and at most `l_k`
   keyframes (the oldest go first).
 
@@ -23,6 +24,7 @@ import numpy as np
 from memory.config import MemoryConfig
 
 _RECORD_BYTES = 2 * 128 + 72 + 64  # two 4x4 float64 poses, K, scalars
+_RELATIVE_BYTES = 128  # the 4x4 float64 pose relative to the reference keyframe
 
 
 @dataclass
@@ -41,6 +43,11 @@ class Observation:
         color_jpeg: JPEG bytes of the RGB image, or None once dropped.
         depth_png: 16-bit PNG bytes (mm) of the strided depth, or None once dropped.
         features: (gh, gw, D) patch features, or None once dropped.
+        reference: the keyframe this frame's pose is kept relative to (itself for a keyframe; the latest keyframe
+            when an intermediate frame was added; None before any keyframe).
+        relative: the pose relative to the reference keyframe's pose (reference⁻¹ · pose), or None: a pose-graph
+            correction of the keyframe moves the frame to reference' · relative (DREAM Sec. III-A: "each stored
+            observation keeps the pose and frame-transform information needed to reconstruct its camera pose").
     """
 
     obs_id: int
@@ -54,10 +61,12 @@ class Observation:
     color_jpeg: bytes | None = None
     depth_png: bytes | None = None
     features: np.ndarray | None = field(default=None, repr=False)
+    reference: int | None = None
+    relative: np.ndarray | None = field(default=None, repr=False)
 
     def nbytes(self) -> int:
         """Bytes this record holds (record, compressed images, features)."""
-        total = _RECORD_BYTES
+        total = _RECORD_BYTES + (_RELATIVE_BYTES if self.relative is not None else 0)
         total += len(self.color_jpeg) if self.color_jpeg is not None else 0
         total += len(self.depth_png) if self.depth_png is not None else 0
         total += self.features.nbytes if self.features is not None else 0

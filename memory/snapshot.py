@@ -1,7 +1,13 @@
-"""Save and load a whole memory (voxels, observations, configuration) as one `.npz` file, atomically.
+"""The snapshot file format: a whole memory's parts (voxels, removal records, observations, configuration) as one
+`.npz` file, written atomically.
+
+This module only knows the parts (`SnapshotParts`); `SpatialMemory.save` and `SpatialMemory.load` take a memory
+apart and put it back together, so the format does not depend on the memory class (no import cycle).
 
 The file is written to a temporary name in the same folder, flushed and fsynced, then renamed over the target
-(`os.replace`), so a crash leaves either the old snapshot or the new one, never a half-written file.
+(`os.replace`), so a crash leaves either the old snapshot or the new one, never a half-written file. Version 2
+adds the feature weights, the removal records and each observation's reference keyframe and relative pose;
+version 1 files still load (features weighted by counts, no removal records, no relative poses).
 """
 
 from __future__ import annotations
@@ -10,44 +16,60 @@ import json
 import os
 import tempfile
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from memory.config import MemoryConfig
 from memory.observations import Observation
 
-if TYPE_CHECKING:
-    from memory.spatial_memory import SpatialMemory
-
 FORMAT = "dream-bt-memory"
-VERSION = 1
+VERSION = 2
+READABLE = (1, 2)
 
 
 class SnapshotError(ValueError):
     """A snapshot file is missing, truncated or not a memory snapshot."""
 
 
-def save_snapshot(memory: SpatialMemory, path: Path) -> None:
-    """Write `memory` to `path` atomically.
+@dataclass
+class SnapshotParts:
+    """Everything a snapshot holds.
 
-    Raises:
-        OSError: if the folder is not writable.
+    Attributes:
+        config: the memory's configuration.
+        voxels: `VoxelMap.state()` arrays.
+        removals: `RemovalLog.state()` arrays (None: a version 1 file, which had none).
+        observations: the stored observations, oldest first.
+        next_id: the id the next frame gets by default.
+        last_time: the latest observation time.
+        last_keyframe: the id of the latest keyframe (the reference of the next intermediate frame).
     """
-    path = Path(path)
-    arrays: dict[str, np.ndarray] = {f"vox_{k}": v for k, v in memory.voxels.state().items()}
+
+    config: MemoryConfig
+    voxels: dict[str, np.ndarray]
+    removals: dict[str, np.ndarray] | None
+    observations: list[Observation]
+    next_id: int
+    last_time: float
+    last_keyframe: int | None
+
+
+def _observation_records(observations: list[Observation], arrays: dict[str, np.ndarray]) -> list[dict[str, Any]]:
+    """JSON records of the observations; their blobs, features and poses go into `arrays`."""
     blobs: list[bytes] = []
     offset = 0
     records: list[dict[str, Any]] = []
-    obs_list = list(memory.observations)
-    for obs in obs_list:
+    for obs in observations:
         rec: dict[str, Any] = {
             "id": obs.obs_id,
             "t": obs.timestamp,
             "kf": obs.is_keyframe,
             "shape": list(obs.image_shape),
             "stride": obs.depth_stride,
+            "ref": obs.reference,
         }
         for name, blob in (("color", obs.color_jpeg), ("depth", obs.depth_png)):
             if blob is not None:
@@ -57,17 +79,33 @@ def save_snapshot(memory: SpatialMemory, path: Path) -> None:
         if obs.features is not None:
             arrays[f"feat_{obs.obs_id}"] = obs.features
         records.append(rec)
-    arrays["obs_pose"] = np.stack([o.pose for o in obs_list]) if obs_list else np.zeros((0, 4, 4))
-    arrays["obs_opt"] = np.stack([o.optimised_pose for o in obs_list]) if obs_list else np.zeros((0, 4, 4))
-    arrays["obs_k"] = np.stack([o.intrinsics for o in obs_list]) if obs_list else np.zeros((0, 3, 3))
+    n = len(observations)
+    arrays["obs_pose"] = np.stack([o.pose for o in observations]) if n else np.zeros((0, 4, 4))
+    arrays["obs_opt"] = np.stack([o.optimised_pose for o in observations]) if n else np.zeros((0, 4, 4))
+    arrays["obs_k"] = np.stack([o.intrinsics for o in observations]) if n else np.zeros((0, 3, 3))
+    rel = [o.relative if o.relative is not None else np.full((4, 4), np.nan) for o in observations]
+    arrays["obs_rel"] = np.stack(rel) if n else np.zeros((0, 4, 4))
     arrays["blobs"] = np.frombuffer(b"".join(blobs), dtype=np.uint8)
+    return records
+
+
+def save_snapshot(path: Path, parts: SnapshotParts) -> None:
+    """Write the parts to `path` atomically.
+
+    Raises:
+        OSError: if the folder is not writable.
+    """
+    path = Path(path)
+    arrays: dict[str, np.ndarray] = {f"vox_{k}": v for k, v in parts.voxels.items()}
+    arrays.update({f"rm_{k}": v for k, v in (parts.removals or {}).items()})
     meta = {
         "format": FORMAT,
         "version": VERSION,
-        "config": memory.config.to_dict(),
-        "next_id": memory._next_id,
-        "last_time": memory.last_time,
-        "observations": records,
+        "config": parts.config.to_dict(),
+        "next_id": parts.next_id,
+        "last_time": parts.last_time,
+        "last_keyframe": parts.last_keyframe,
+        "observations": _observation_records(parts.observations, arrays),
     }
     arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -91,59 +129,71 @@ def save_snapshot(memory: SpatialMemory, path: Path) -> None:
         pass
 
 
-def load_snapshot(path: Path) -> SpatialMemory:
-    """Read a snapshot written by `save_snapshot`.
+def _read_observations(data: Any, meta: dict[str, Any]) -> list[Observation]:
+    blobs = bytes(data["blobs"])
+    poses, opt, ks = data["obs_pose"], data["obs_opt"], data["obs_k"]
+    rels = data["obs_rel"] if "obs_rel" in data.files else None
+    observations = []
+    for i, rec in enumerate(meta["observations"]):
+
+        def blob(name: str, rec: dict[str, Any] = rec) -> bytes | None:
+            if name not in rec:
+                return None
+            start, size = rec[name]
+            return blobs[start : start + size]
+
+        key = f"feat_{rec['id']}"
+        rel = np.array(rels[i]) if rels is not None and np.all(np.isfinite(rels[i])) else None
+        ref = rec.get("ref")
+        observations.append(
+            Observation(
+                obs_id=int(rec["id"]),
+                timestamp=float(rec["t"]),
+                pose=np.array(poses[i]),
+                optimised_pose=np.array(opt[i]),
+                intrinsics=np.array(ks[i]),
+                is_keyframe=bool(rec["kf"]),
+                image_shape=(int(rec["shape"][0]), int(rec["shape"][1])),
+                depth_stride=int(rec["stride"]),
+                color_jpeg=blob("color"),
+                depth_png=blob("depth"),
+                features=np.array(data[key]) if key in data.files else None,
+                reference=int(ref) if ref is not None and rel is not None else None,
+                relative=rel if ref is not None else None,
+            )
+        )
+    return observations
+
+
+def load_snapshot(path: Path) -> SnapshotParts:
+    """Read the parts of a snapshot written by `save_snapshot` (version 1 or 2).
 
     Raises:
         SnapshotError: if the file is missing, truncated or not a memory snapshot.
     """
-    from memory.spatial_memory import SpatialMemory
-
     path = Path(path)
     expected = "a memory snapshot written by SpatialMemory.save"
     try:
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(bytes(data["meta"]).decode())
-            if meta.get("format") != FORMAT or meta.get("version") != VERSION:
+            if meta.get("format") != FORMAT or meta.get("version") not in READABLE:
                 raise SnapshotError(
                     f"{path}: format {meta.get('format')!r} v{meta.get('version')}; expected {expected}"
                 )
-            memory = SpatialMemory(MemoryConfig.from_dict(meta["config"]))
-            memory.voxels.load_state({k[4:]: data[k] for k in data.files if k.startswith("vox_")})
-            blobs = bytes(data["blobs"])
-            poses, opt, ks = data["obs_pose"], data["obs_opt"], data["obs_k"]
-            observations = []
-            for i, rec in enumerate(meta["observations"]):
-
-                def blob(name: str, rec: dict[str, Any] = rec) -> bytes | None:
-                    if name not in rec:
-                        return None
-                    start, size = rec[name]
-                    return blobs[start : start + size]
-
-                key = f"feat_{rec['id']}"
-                observations.append(
-                    Observation(
-                        obs_id=int(rec["id"]),
-                        timestamp=float(rec["t"]),
-                        pose=np.array(poses[i]),
-                        optimised_pose=np.array(opt[i]),
-                        intrinsics=np.array(ks[i]),
-                        is_keyframe=bool(rec["kf"]),
-                        image_shape=(int(rec["shape"][0]), int(rec["shape"][1])),
-                        depth_stride=int(rec["stride"]),
-                        color_jpeg=blob("color"),
-                        depth_png=blob("depth"),
-                        features=np.array(data[key]) if key in data.files else None,
-                    )
-                )
-            memory.observations.replace_all(observations)
-            memory._next_id = int(meta["next_id"])
-            memory.last_time = float(meta["last_time"])
+            removals = {k[3:]: np.array(data[k]) for k in data.files if k.startswith("rm_")}
+            last_kf = meta.get("last_keyframe")
+            return SnapshotParts(
+                config=MemoryConfig.from_dict(meta["config"]),
+                voxels={k[4:]: np.array(data[k]) for k in data.files if k.startswith("vox_")},
+                removals=removals or None,
+                observations=_read_observations(data, meta),
+                next_id=int(meta["next_id"]),
+                last_time=float(meta["last_time"]),
+                last_keyframe=int(last_kf) if last_kf is not None else None,
+            )
     except SnapshotError:
         raise
     except FileNotFoundError as exc:
         raise SnapshotError(f"{path}: no such file; expected {expected}") from exc
     except (OSError, ValueError, KeyError, IndexError, TypeError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
         raise SnapshotError(f"{path}: cannot be read as a snapshot ({exc}); expected {expected}") from exc
-    return memory

@@ -3,16 +3,17 @@
 Adding a frame (DREAM Sec. III-A): the depth is back-projected with the camera pose (every `depth_stride`-th
 pixel, up to `max_depth`), each point takes the feature of its patch, and the points are merged into voxels. Before
 the merge, every existing voxel that Eq. (1)-(2) puts between the camera and the observed surface (on the full
-depth image) is removed, except those the same frame re-observes. The frame is then stored in the observation
-store, and a pose-graph update goes through RMP (`apply_pose_graph_update`).
+depth image) is removed, except those the same frame re-observes, and the removal is recorded (`memory.removals`).
+The frame is then stored in the observation store, an intermediate frame with its pose relative to the latest
+keyframe, and a pose-graph update goes through RMP (`apply_pose_graph_update`).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +24,9 @@ from memory.features import FeatureMap, patch_index
 from memory.geometry import backproject, check_intrinsics, orthonormalize_pose
 from memory.maps2d import GridMaps, Maps2D
 from memory.observations import Observation, ObservationStore, encode_color, encode_depth_mm
+from memory.removals import RemovalLog
 from memory.rmp import RmpBranch, RmpDecision, decide
+from memory.snapshot import SnapshotParts, load_snapshot, save_snapshot
 from memory.voxel_map import FrameVoxels, VoxelMap, aggregate_frame
 
 
@@ -39,11 +42,21 @@ class AddResult:
 
 @dataclass
 class RmpReport:
-    """What `apply_pose_graph_update` did: the decision, keyframes reintegrated, and the time it took."""
+    """What `apply_pose_graph_update` did.
+
+    Attributes:
+        decision: the RMP decision.
+        n_reintegrated: observations rebuilt (keyframes and intermediate frames).
+        seconds: the time it took.
+        n_intermediate: of those, intermediate frames (moved with their reference keyframe).
+        ignored: ids the update named that are not stored keyframes (never added, pruned, or not keyframes).
+    """
 
     decision: RmpDecision
     n_reintegrated: int
     seconds: float
+    n_intermediate: int = 0
+    ignored: list[int] = field(default_factory=list)
 
     @property
     def branch(self) -> RmpBranch:
@@ -100,7 +113,9 @@ class SpatialMemory:
         self.voxels = VoxelMap(self.config.voxel_size, self.config.feature_dim, self.config.feature_dtype)
         self.observations = ObservationStore(self.config)
         self._maps = Maps2D(self.config)
+        self.removals = RemovalLog()
         self._next_id = 0
+        self._last_keyframe: int | None = None
         self.last_time = 0.0
 
     # ------------------------------------------------------------------ adding
@@ -136,7 +151,11 @@ class SpatialMemory:
         oid = self._next_id if obs_id is None else int(obs_id)
         stride = cfg.depth_stride
         frame = self._aggregate(depth_full, k, pose, stride, features, depth_full.shape, stride)
+        if len(self.observations) and oid < self._next_id:  # checked before the map changes
+            raise ValueError(f"observation id {oid} is not newer than the last one; expected growing ids")
         removed = self.voxels.removal_slots(depth_full, k, pose, cfg.max_depth, cfg.removal_epsilon, frame.keys)
+        if cfg.rmp:  # only a refresh reads the records: the DynaMem preset keeps none
+            self.removals.record(oid, float(timestamp), self.voxels.keys(removed))
         self.voxels.remove_slots(removed)
         self.voxels.merge(frame, oid, is_keyframe, timestamp)
         feats = None
@@ -158,11 +177,28 @@ class SpatialMemory:
             depth_png=encode_depth_mm(to_millimetres(depth_full[::stride, ::stride])),
             features=feats,
         )
+        self._attach(obs)
         self.observations.add(obs)
-        self.observations.take_pruned()
+        pruned = self.observations.take_pruned()
+        if pruned:
+            oldest = next(iter(self.observations), None)
+            self.removals.fold(pruned, oldest.timestamp if oldest is not None else None)
         self._next_id = oid + 1
         self.last_time = max(self.last_time, float(timestamp))
         return AddResult(oid, int(frame.counts.sum()), int(removed.size), len(self.voxels))
+
+    def _attach(self, obs: Observation) -> None:
+        """Give an observation its reference keyframe and relative pose (a keyframe is its own reference)."""
+        if obs.is_keyframe:
+            obs.reference, obs.relative = obs.obs_id, np.eye(4)
+            self._last_keyframe = obs.obs_id
+            return
+        ref = self.observations.get(self._last_keyframe) if self._last_keyframe is not None else None
+        if ref is None:
+            return
+        # against the keyframe's latest optimised pose: that is where SLAM puts the keyframe now
+        obs.reference = ref.obs_id
+        obs.relative = np.linalg.inv(ref.optimised_pose) @ obs.pose
 
     def _check_frame(
         self,
@@ -220,6 +256,68 @@ class SpatialMemory:
             flat = patch_feats
         return aggregate_frame(points, pidx, flat, self.config.voxel_size)
 
+    # ------------------------------------------------------------------ RMP
+    def apply_pose_graph_update(self, poses: Mapping[int, np.ndarray]) -> RmpReport:
+        """Take a pose-graph update through RMP.
+
+        Every named stored keyframe records its optimised pose, and every intermediate frame whose reference
+        keyframe is stored follows it (reference' · relative). Then, by the RMP decision (see `memory.rmp`):
+        global reintegration resets the voxels and rebuilds, in chronological order, every stored observation whose
+        pose it can reconstruct (keyframes, and intermediate frames whose reference keyframe is stored); regional
+        and local refreshes rebuild each moved keyframe of their window and the intermediate frames attached to it:
+        taken out at the old pose, then, oldest first, put back at the new one. Every rebuilt observation re-runs
+        its removal (Eq. (1)-(2), on its stored depth, only against older evidence), and none of them brings back
+        a voxel that a later observation removed (`memory.removals`). Rebuilt observations take the new pose as
+        their integration pose.
+
+        Args:
+            poses: observation id → optimised 4x4 camera-to-world pose. Ids that are not stored keyframes are
+                listed in the report's `ignored`.
+        """
+        start = time.perf_counter()
+        optimised: dict[int, np.ndarray] = {}
+        ignored: list[int] = []
+        for oid, pose in poses.items():
+            obs = self.observations.get(int(oid))
+            if obs is None or not obs.is_keyframe:
+                ignored.append(int(oid))
+                continue
+            p = orthonormalize_pose(np.asarray(pose, dtype=np.float64))
+            optimised[obs.obs_id] = p
+            obs.optimised_pose = p.copy()
+        for obs in self.observations:
+            follow = self._followed_pose(obs)
+            if follow is not None and not obs.is_keyframe:
+                obs.optimised_pose = follow
+        keyframes = self.observations.keyframes()
+        decision = decide([o.obs_id for o in keyframes], {o.obs_id: o.pose for o in keyframes}, optimised, self.config)
+        targets: list[Observation] = []
+        if decision.branch == RmpBranch.GLOBAL:
+            targets = [o for o in self.observations if o.depth_png is not None and self._followed_pose(o) is not None]
+        elif decision.branch in (RmpBranch.REGIONAL, RmpBranch.LOCAL):
+            moved = set(decision.refresh)
+            targets = [
+                o
+                for o in self.observations
+                if o.depth_png is not None and (o.obs_id in moved or (not o.is_keyframe and o.reference in moved))
+            ]
+        if targets:
+            self._rebuild(targets, reset=decision.branch == RmpBranch.GLOBAL)
+        elif decision.branch == RmpBranch.GLOBAL:
+            self.voxels.clear()
+        n_inter = sum(1 for o in targets if not o.is_keyframe)
+        return RmpReport(decision, len(targets), time.perf_counter() - start, n_inter, sorted(ignored))
+
+    def _followed_pose(self, obs: Observation) -> np.ndarray | None:
+        """The pose the pose graph gives an observation now: a keyframe's optimised pose, an intermediate frame's
+        reference' · relative; None when its reference keyframe is gone (or it never had one)."""
+        if obs.is_keyframe:
+            return obs.optimised_pose
+        if obs.reference is None or obs.relative is None:
+            return None
+        ref = self.observations.get(obs.reference)
+        return ref.optimised_pose @ obs.relative if ref is not None else None
+
     def _aggregate_stored(self, obs: Observation, pose: np.ndarray) -> FrameVoxels | None:
         depth = obs.decode_depth_strided()
         if depth is None:
@@ -228,53 +326,10 @@ class SpatialMemory:
             depth, obs.strided_intrinsics(), pose, 1, obs.features, obs.image_shape, obs.depth_stride
         )
 
-    # ------------------------------------------------------------------ RMP
-    def apply_pose_graph_update(self, poses: Mapping[int, np.ndarray]) -> RmpReport:
-        """Take a pose-graph update through RMP.
-
-        Every named observation records its optimised pose. Then, by the RMP decision (see `memory.rmp`): global
-        reintegration resets the voxels and reintegrates all stored keyframes in order with their optimised poses
-        (with removal, Eq. (1)-(2), on their stored depth); regional and local refreshes take each moved keyframe
-        of their window out with its old pose and back in with its optimised pose. Reintegrated keyframes take the
-        optimised pose as their new integration pose. Names of observations that are not stored keyframes are
-        ignored.
-
-        Args:
-            poses: observation id → optimised 4x4 camera-to-world pose.
-        """
-        start = time.perf_counter()
-        optimised: dict[int, np.ndarray] = {}
-        for oid, pose in poses.items():
-            obs = self.observations.get(int(oid))
-            if obs is None or not obs.is_keyframe:
-                continue
-            p = orthonormalize_pose(np.asarray(pose, dtype=np.float64))
-            optimised[obs.obs_id] = p
-            obs.optimised_pose = p.copy()
-        keyframes = self.observations.keyframes()
-        decision = decide([o.obs_id for o in keyframes], {o.obs_id: o.pose for o in keyframes}, optimised, self.config)
-        n = 0
-        if decision.branch == RmpBranch.GLOBAL:
-            n = self._reintegrate_all(keyframes)
-        elif decision.branch in (RmpBranch.REGIONAL, RmpBranch.LOCAL):
-            for oid in decision.refresh:
-                obs = self.observations.get(oid)
-                assert obs is not None
-                old = self._aggregate_stored(obs, obs.pose)
-                if old is None:
-                    continue
-                self.voxels.unmerge(old)
-                new = self._aggregate_stored(obs, obs.optimised_pose)
-                assert new is not None
-                self.voxels.merge(new, obs.obs_id, True, obs.timestamp)
-                self.observations.set_pose(obs.obs_id, obs.optimised_pose)
-                n += 1
-        return RmpReport(decision, n, time.perf_counter() - start)
-
     def _prepare(
-        self, obs: Observation, buffer: np.ndarray | None = None
-    ) -> tuple[Observation, FrameVoxels, np.ndarray] | None:
-        """Decode a keyframe and reduce it to voxels at its optimised pose (independent of the map).
+        self, obs: Observation, pose: np.ndarray, buffer: np.ndarray | None = None
+    ) -> tuple[Observation, np.ndarray, FrameVoxels, np.ndarray] | None:
+        """Decode an observation and reduce it to voxels at `pose` (independent of the map).
 
         `buffer` receives the float32 features (it must not be in use by a frame still being merged).
         """
@@ -289,41 +344,70 @@ class SpatialMemory:
             feats = buffer[: flat.shape[0]]
             torch.from_numpy(feats).copy_(torch.from_numpy(flat))
             feats = feats.reshape(obs.features.shape)
-        frame = self._aggregate(
-            depth, obs.strided_intrinsics(), obs.optimised_pose, 1, feats, obs.image_shape, obs.depth_stride
-        )
-        return obs, frame, depth
+        frame = self._aggregate(depth, obs.strided_intrinsics(), pose, 1, feats, obs.image_shape, obs.depth_stride)
+        return obs, pose, frame, depth
 
-    def _reintegrate_all(self, keyframes: list[Observation]) -> int:
-        """Loop-aware global reintegration: reset, then every keyframe in order, removal included.
+    def _rebuild(self, targets: list[Observation], reset: bool) -> None:
+        """Rebuild `targets` (stored observations with depth) at the poses the pose graph gives them.
 
-        Decoding and voxelising the next keyframe (which does not depend on the map) runs in a helper thread while
-        the current one is merged (numpy, OpenCV and the sparse kernel release the GIL).
+        1. Take each one out at its integration pose (`reset`: clear the whole map instead), except in the cells
+           that a later removal cleared: its points there are already gone.
+        2. Forget their removal records (made at the old poses).
+        3. Oldest first: re-run its removal at the new pose against older evidence only (what appeared after it
+           stays), record it, and merge it back except in the cells that a later removal of an observation not
+           being rebuilt cleared (later rebuilt ones clear them themselves, in step 3).
+
+        Decoding and voxelising the next observations (which does not depend on the map) runs in a helper thread
+        while the current one is merged (numpy, OpenCV and the sparse kernel release the GIL).
         """
         cfg = self.config
-        self.voxels.clear()
-        n = 0
-        shapes = [o.features.shape for o in keyframes if o.features is not None]
-        size = max((s[0] * s[1] for s in shapes), default=0)
+        before = self.removals.table()
+        if reset:
+            self.voxels.clear()
+        else:
+            for obs in targets:
+                old = self._aggregate_stored(obs, obs.pose)
+                if old is not None:
+                    self.voxels.unmerge(old.subset(~before.removed_after(old.keys, obs.timestamp)))
+        self.removals.drop({o.obs_id for o in targets})
+        kept = self.removals.table()
+        order = sorted(targets, key=lambda o: o.obs_id)
+        poses = [self._followed_pose(o) for o in order]
+        size = max((o.features.shape[0] * o.features.shape[1] for o in order if o.features is not None), default=0)
         buffers = [np.empty((size, cfg.feature_dim), np.float32) for _ in range(3)]  # merging + two in flight
         with ThreadPoolExecutor(max_workers=1) as pool:
-            pending = [pool.submit(self._prepare, obs, buffers[i]) for i, obs in enumerate(keyframes[:2])]
-            for i in range(len(keyframes)):
+
+            def submit(i: int) -> Future[tuple[Observation, np.ndarray, FrameVoxels, np.ndarray] | None]:
+                pose = poses[i]
+                assert pose is not None
+                return pool.submit(self._prepare, order[i], pose, buffers[i % 3])
+
+            pending = [submit(i) for i in range(min(2, len(order)))]
+            for i in range(len(order)):
                 ready = pending.pop(0).result()
-                if i + 2 < len(keyframes):
-                    pending.append(pool.submit(self._prepare, keyframes[i + 2], buffers[(i + 2) % 3]))
+                if i + 2 < len(order):
+                    pending.append(submit(i + 2))
                 if ready is None:
                     continue
-                obs, frame, depth = ready
-                pose = obs.optimised_pose
+                obs, pose, frame, depth = ready
                 removed = self.voxels.removal_slots(
-                    depth, obs.strided_intrinsics(), pose, cfg.max_depth, cfg.removal_epsilon, frame.keys
+                    depth,
+                    obs.strided_intrinsics(),
+                    pose,
+                    cfg.max_depth,
+                    cfg.removal_epsilon,
+                    frame.keys,
+                    older_than=obs.timestamp,
                 )
+                self.removals.record(obs.obs_id, obs.timestamp, self.voxels.keys(removed))
                 self.voxels.remove_slots(removed)
-                self.voxels.merge(frame, obs.obs_id, True, obs.timestamp)
+                self.voxels.merge(
+                    frame.subset(~kept.removed_after(frame.keys, obs.timestamp)),
+                    obs.obs_id,
+                    obs.is_keyframe,
+                    obs.timestamp,
+                )
                 self.observations.set_pose(obs.obs_id, pose)
-                n += 1
-        return n
 
     # ------------------------------------------------------------------ queries
     def __len__(self) -> int:
@@ -417,24 +501,44 @@ class SpatialMemory:
 
     # ------------------------------------------------------------------ footprint and snapshots
     def footprint_bytes(self) -> int:
-        """The memory's own bytes: voxel arrays, stored compressed images, kept features, records."""
-        return self.voxels.nbytes() + self.observations.nbytes()
+        """The memory's own bytes: voxel arrays, stored compressed images, kept features, records, removal records,
+        the scratch buffers of the hot path and the 2D-map caches."""
+        return self.footprint()["total"]
 
     def footprint(self) -> dict[str, int]:
-        """Footprint by part, in bytes."""
-        obs = list(self.observations)
-        return {
+        """Footprint by part, in bytes ("images" counts the stored colour and depth, including the kept strided
+        depth of intermediate frames, also given alone as "old_depth")."""
+        images = depth_old = features = 0
+        for o in self.observations:
+            images += len(o.color_jpeg or b"") + len(o.depth_png or b"")
+            features += o.features.nbytes if o.features is not None else 0
+            if not o.is_keyframe and o.features is None:
+                depth_old += len(o.depth_png or b"")
+        parts = {
             "voxels": self.voxels.nbytes(),
-            "images": sum(len(o.color_jpeg or b"") + len(o.depth_png or b"") for o in obs),
-            "features": sum(o.features.nbytes for o in obs if o.features is not None),
-            "total": self.footprint_bytes(),
+            "images": images,
+            "old_depth": depth_old,
+            "features": features,
+            "records": self.observations.nbytes() - images - features,
+            "removals": self.removals.nbytes(),
+            "workspace": self.voxels.workspace.nbytes(),
+            "maps2d": self._maps.nbytes(),
         }
+        parts["total"] = sum(v for k, v in parts.items() if k != "old_depth")
+        return parts
 
     def save(self, path: str | Path) -> None:
         """Write a snapshot of the whole memory to one file, atomically (see `memory.snapshot`)."""
-        from memory.snapshot import save_snapshot
-
-        save_snapshot(self, Path(path))
+        parts = SnapshotParts(
+            config=self.config,
+            voxels=self.voxels.state(),
+            removals=self.removals.state(),
+            observations=list(self.observations),
+            next_id=self._next_id,
+            last_time=self.last_time,
+            last_keyframe=self._last_keyframe,
+        )
+        save_snapshot(Path(path), parts)
 
     @classmethod
     def load(cls, path: str | Path) -> SpatialMemory:
@@ -443,6 +547,13 @@ class SpatialMemory:
         Raises:
             SnapshotError: if the file is missing, truncated or not a memory snapshot.
         """
-        from memory.snapshot import load_snapshot
-
-        return load_snapshot(Path(path))
+        parts = load_snapshot(Path(path))
+        memory = cls(parts.config)
+        memory.voxels.load_state(parts.voxels)
+        if parts.removals is not None:
+            memory.removals.load_state(parts.removals)
+        memory.observations.replace_all(parts.observations)
+        memory._next_id = parts.next_id
+        memory.last_time = parts.last_time
+        memory._last_keyframe = parts.last_keyframe
+        return memory

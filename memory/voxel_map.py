@@ -3,7 +3,9 @@
 Each occupied voxel holds its position (the mean of the points assigned to it), its observation count C (points
 assigned so far), the id of the last image that saw it and of the last keyframe that saw it, the latest
 observation time, and a semantic feature: the weighted mean of the features assigned to its points (weights = point
-counts), as in DREAM Sec. III-A.
+counts), as in DREAM Sec. III-A. The feature's weight W (points that came with a feature) is kept apart from C:
+an observation re-integrated from geometry only (an older intermediate frame keeps no features) adds to C and the
+position but must not pull the feature towards zero.
 
 Everything is vectorised: a frame is first reduced to one record per (voxel, feature patch) pair with a single sort
 (`aggregate_frame`), then merged with one `searchsorted` against the index. Slots are reused through a free list, so
@@ -65,6 +67,28 @@ class FrameVoxels:
     def has_features(self) -> bool:
         """Whether the frame carries features."""
         return self.patch_features is not None
+
+    def subset(self, keep: np.ndarray) -> FrameVoxels:
+        """The frame restricted to the voxels where `keep` (a bool mask over `keys`) is True."""
+        if bool(keep.all()):
+            return self
+        if self.indptr is None or self.pair_patch is None or self.pair_count is None:
+            return FrameVoxels(self.keys[keep], self.counts[keep], self.pos_sum[keep])
+        lengths = np.diff(self.indptr)[keep]
+        starts = self.indptr[:-1][keep]
+        indptr = np.zeros(lengths.size + 1, np.int32)
+        np.cumsum(lengths, out=indptr[1:])
+        # the pair indices of the kept rows: each row's run start plus 0 .. length-1
+        pairs = np.repeat(starts - indptr[:-1], lengths) + np.arange(int(indptr[-1]))
+        return FrameVoxels(
+            self.keys[keep],
+            self.counts[keep],
+            self.pos_sum[keep],
+            indptr=indptr,
+            pair_patch=self.pair_patch[pairs],
+            pair_count=self.pair_count[pairs],
+            patch_features=self.patch_features,
+        )
 
     def feature_sums(
         self, lo: int, hi: int, out: np.ndarray, weights: np.ndarray | None = None, accumulate: bool = False
@@ -243,6 +267,7 @@ class VoxelMap:
         self._keys = np.zeros(capacity, np.int64)
         self._alive = np.zeros(capacity, bool)
         self._count = np.zeros(capacity, np.float32)
+        self._fweight = np.zeros(capacity, np.float32)
         self._image = np.full(capacity, -1, np.int64)
         self._kf_image = np.full(capacity, -1, np.int64)
         self._time = np.zeros(capacity, np.float64)
@@ -258,7 +283,7 @@ class VoxelMap:
         if needed <= cap:
             return
         new_cap = max(needed, int(cap * 1.25) + 1024)
-        for name in ("_keys", "_alive", "_count", "_image", "_kf_image", "_time", "_pos", "_feat"):
+        for name in ("_keys", "_alive", "_count", "_fweight", "_image", "_kf_image", "_time", "_pos", "_feat"):
             old = getattr(self, name)
             fill = -1 if name in ("_image", "_kf_image") else 0
             new = np.full((new_cap, *old.shape[1:]), fill, dtype=old.dtype)
@@ -280,6 +305,7 @@ class VoxelMap:
         """Remove every voxel (the storage is kept for reuse)."""
         self._alive[:] = False
         self._count[:] = 0
+        self._fweight[:] = 0
         self._hw = 0
         self._free = np.zeros(0, np.int64)
         self._index_keys = np.zeros(0, np.int64)
@@ -301,8 +327,9 @@ class VoxelMap:
         """Merge a frame's voxels: counts add, position and feature become count-weighted means.
 
         mean' = (C mean + sum) / (C + n) for every voxel of the frame (C = 0 for a new one), computed in chunks
-        of `CHUNK_ROWS` voxels. The image id and time of a voxel change only if `timestamp` is at least its latest
-        time; the keyframe id becomes the larger of the old and `image_id` (ids grow with time).
+        of `CHUNK_ROWS` voxels; the feature uses its own weight W in place of C, and a frame without features
+        leaves features and W as they are. The image id and time of a voxel change only if `timestamp` is at
+        least its latest time; the keyframe id becomes the larger of the old and `image_id` (ids grow with time).
         """
         n_frame = len(frame)
         if n_frame == 0:
@@ -320,9 +347,14 @@ class VoxelMap:
         self._pos[all_slots] = (self._pos[all_slots] * old_c[:, None] + frame.pos_sum) / total[:, None]
         self._count[all_slots] = total
         if frame.has_features:
-            self._merge_features(frame, all_slots, old_c, total, subtract=False)
+            old_w = np.zeros(n_frame, np.float32)
+            old_w[found] = self._fweight[slots]
+            total_w = old_w + frame.counts
+            self._merge_features(frame, all_slots, old_w, total_w, subtract=False)
+            self._fweight[all_slots] = total_w
         else:
             self._feat[new_slots] = 0
+            self._fweight[new_slots] = 0
         if new_keys.size:
             self._keys[new_slots] = new_keys
             self._alive[new_slots] = True
@@ -375,8 +407,10 @@ class VoxelMap:
     def unmerge(self, frame: FrameVoxels) -> int:
         """Take a frame's contribution back out (the inverse of `merge`, up to later removals).
 
-        Voxels whose count drops to zero are removed. Times and image ids are left as they are. Voxels of the
-        frame that are no longer in the map are skipped.
+        Voxels whose count drops to zero are removed; a voxel whose feature weight drops to zero keeps its
+        geometry with a zero feature. Times and image ids are left as they are. Voxels of the frame that are no
+        longer in the map are skipped (the caller skips those removed and re-created since, see
+        `memory.removals`).
 
         Returns:
             The number of voxels removed.
@@ -395,10 +429,19 @@ class VoxelMap:
         self._pos[ks] = (self._pos[ks] * old_c[keep][:, None] - frame.pos_sum[keep]) / kc[:, None]
         self._count[ks] = kc
         if frame.has_features and ks.size:
-            # rows not kept are written to a scratch slot: they get dropped right after
+            old_w = np.zeros(len(frame), np.float32)
+            old_w[found] = self._fweight[slots]
+            new_w = old_w - frame.counts
+            keep_w = keep & (new_w > 0.5)
+            emptied = all_slots[keep & ~keep_w]
+            # rows not kept are written to a scratch slot: they get dropped (or zeroed) right after
             scratch = self._take_slots(1)
-            all_slots[~keep] = scratch[0]
-            self._merge_features(frame, all_slots, old_c, np.where(keep, new_c, 1.0), subtract=True)
+            rows = all_slots.copy()
+            rows[~keep_w] = scratch[0]
+            self._merge_features(frame, rows, old_w, np.where(keep_w, new_w, 1.0), subtract=True)
+            self._fweight[all_slots[keep_w]] = new_w[keep_w]
+            self._feat[emptied] = 0
+            self._fweight[emptied] = 0
             self._free = np.concatenate([self._free, scratch])
         self.remove_slots(slots[~keep[found]])
         self.version += 1
@@ -413,6 +456,7 @@ class VoxelMap:
         self._index_slots = np.delete(self._index_slots, pos)
         self._alive[slots] = False
         self._count[slots] = 0
+        self._fweight[slots] = 0
         self._free = np.concatenate([self._free, slots])
         self.version += 1
 
@@ -424,6 +468,7 @@ class VoxelMap:
         max_depth: float,
         epsilon: float,
         spare_keys: np.ndarray | None = None,
+        older_than: float | None = None,
     ) -> np.ndarray:
         """Slots of the voxels that Eq. (1)-(2) removes for this depth image.
 
@@ -438,8 +483,12 @@ class VoxelMap:
             epsilon: ε of Eq. (2).
             spare_keys: sorted keys that the same frame re-observes (they are occupied by definition and keep their
                 history instead of being removed and re-added).
+            older_than: only voxels whose latest evidence is older than this time can go (re-integrating an old
+                observation must not remove what appeared after it); None: any voxel.
         """
         slots = self._index_slots
+        if older_than is not None:
+            slots = slots[self._time[slots] < older_than]
         if slots.size == 0:
             return slots
         h, w, d = project(self._pos[slots], k, pose)
@@ -493,6 +542,10 @@ class VoxelMap:
         """Id of the last keyframe that saw each voxel of `slots` (-1: none)."""
         return self._kf_image[self._index_slots if slots is None else slots]
 
+    def feature_weights(self, slots: np.ndarray | None = None) -> np.ndarray:
+        """Points that came with a feature, per voxel of `slots` (the weight of the feature mean)."""
+        return self._fweight[self._index_slots if slots is None else slots]
+
     def features(self, slots: np.ndarray | None = None) -> np.ndarray:
         """(n, D) stored features of `slots` (storage dtype)."""
         return self._feat[self._index_slots if slots is None else slots]
@@ -517,7 +570,17 @@ class VoxelMap:
 
     def nbytes(self) -> int:
         """Bytes held by the map's arrays (allocated capacity, not only the occupied part)."""
-        arrays = (self._keys, self._alive, self._count, self._image, self._kf_image, self._time, self._pos, self._feat)
+        arrays = (
+            self._keys,
+            self._alive,
+            self._count,
+            self._fweight,
+            self._image,
+            self._kf_image,
+            self._time,
+            self._pos,
+            self._feat,
+        )
         return int(
             sum(a.nbytes for a in arrays) + self._free.nbytes + self._index_keys.nbytes + self._index_slots.nbytes
         )
@@ -529,6 +592,7 @@ class VoxelMap:
         return {
             "keys": self._keys[s],
             "count": self._count[s],
+            "fweight": self._fweight[s],
             "image": self._image[s],
             "kf_image": self._kf_image[s],
             "time": self._time[s],
@@ -537,13 +601,14 @@ class VoxelMap:
         }
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
-        """Replace the content with arrays written by `state`."""
+        """Replace the content with arrays written by `state` (a state without "fweight" takes the counts)."""
         n = int(state["keys"].size)
         self._allocate(max(n, 1024))
         order = np.argsort(state["keys"], kind="stable")
         self._keys[:n] = state["keys"][order]
         self._alive[:n] = True
         self._count[:n] = state["count"][order]
+        self._fweight[:n] = state.get("fweight", state["count"])[order]
         self._image[:n] = state["image"][order]
         self._kf_image[:n] = state["kf_image"][order]
         self._time[:n] = state["time"][order]

@@ -32,9 +32,14 @@ def test_features_only_for_keyframes_and_the_last_w_rt(encoder) -> None:
     with_colour = [o.obs_id for o in mem.observations if o.color_jpeg is not None]
     assert with_colour == [0, 5, 9, 10, 11]
     with_depth = [o.obs_id for o in mem.observations if o.depth_png is not None]
-    assert with_depth == [0, 5, 9, 10, 11]  # older non-keyframes keep pose, intrinsics and time only
+    assert with_depth == list(range(12))  # every stored frame keeps its strided depth, for RMP to rebuild it
     assert all(o.pose.shape == (4, 4) and o.intrinsics.shape == (3, 3) for o in mem.observations)
     assert len(mem.observations) == 12
+    inter = mem.observations.get(3)
+    assert inter is not None and inter.reference == 0 and inter.relative is not None
+    without = SpatialMemory(small_config(w_rt=3, retain_old_depth=False))
+    fill(without, encoder, 12, keyframe_every=5)
+    assert [o.obs_id for o in without.observations if o.depth_png is not None] == [0, 5, 9, 10, 11]
 
 
 def test_dynamem_keeps_everything(encoder) -> None:

@@ -86,12 +86,19 @@ def test_global_reintegration_rebuilds_the_map_at_the_optimised_poses(encoder) -
     assert mem.apply_pose_graph_update({i: camera_at(0.5, 0, 0) for i in range(3)}).branch == RmpBranch.NONE
 
 
-def test_global_reintegration_forgets_non_keyframe_evidence(encoder) -> None:
-    mem = _memory_with_keyframes(encoder, 3)
-    add(mem, encoder, image(RED), wall_depth(1.0), camera_at(0, 0, 5.0), t=10.0)  # a non-keyframe far away
-    assert mem.points_in_box((-2, -2, 5.9), (2, 2, 6.1))[0].size > 0
-    mem.apply_pose_graph_update({i: camera_at(0.3, 0, 0) for i in range(3)})
-    assert mem.points_in_box((-2, -2, 5.9), (2, 2, 6.1))[0].size == 0
+def test_global_reintegration_moves_intermediate_frames_with_their_keyframe(encoder) -> None:
+    mem = SpatialMemory(small_config(w_rt=2, w_sm=4))
+    add(mem, encoder, image(RED), wall_depth(1.0), camera_at(0, 0, 8.0), t=0.0)  # before any keyframe: no reference
+    for i in range(1, 4):
+        add(mem, encoder, image(RED), wall_depth(2.0), camera_at(), t=float(i), keyframe=True)
+    add(mem, encoder, image(RED), wall_depth(1.0), camera_at(0, 0, 5.0), t=10.0)  # attached to keyframe 3
+    wall = mem.points_in_box((-2, -2, 5.9), (2, 2, 6.1))[1]
+    report = mem.apply_pose_graph_update({i: camera_at(0.3, 0, 0) for i in range(1, 4)})
+    assert report.branch == RmpBranch.GLOBAL and report.n_reintegrated == 4 and report.n_intermediate == 1
+    moved = mem.points_in_box((-2, -2, 5.9), (2, 2, 6.1))[1]
+    assert moved.shape == wall.shape and np.isclose(moved[:, 0].mean(), wall[:, 0].mean() + 0.3, atol=0.01)
+    assert np.allclose(mem.get_image(4).pose, camera_at(0.3, 0, 5.0))
+    assert mem.points_in_box((-2, -2, 8.9), (2, 2, 9.1))[0].size == 0  # its pose cannot be rebuilt: forgotten
 
 
 def test_local_refresh_moves_only_the_refreshed_keyframe(encoder) -> None:
