@@ -49,10 +49,13 @@ class BuiltTree:
     def tick(self) -> Status:
         """One pass from the root (BehaviorTree.CPP's ``tickExactlyOnce()``); INVALID means the root skipped.
 
-        As in BehaviorTree.CPP's ``Tree::tickRoot``, a root that completes is reset to IDLE afterwards, so
-        the next tick starts the tree over.
+        The pass is py_trees' :meth:`~py_trees.trees.BehaviourTree.tick`, so the tree's pre/post tick handlers
+        and visitors (:attr:`behaviour_tree`) run and see every node the tick visits. As in BehaviorTree.CPP's
+        ``Tree::tickRoot``, a root that completes is reset to IDLE afterwards (after the post tick handlers,
+        which therefore still see the result), so the next tick starts the tree over.
         """
-        status = self.root.execute_tick()
+        self.behaviour_tree.tick()
+        status = self.root.last_result
         if status in (Status.SUCCESS, Status.FAILURE):
             self.root.reset_status()
         return status

@@ -12,13 +12,18 @@ need beyond that lives here:
   ``resetChildren()`` / ``haltChild()`` do; ``_onHalted`` runs when a running node is halted.
 * Every status change is reported to the tree's observers as it happens (the event log, the live view), so a
   node that fails and is reset within one tick is still seen failing.
+* :meth:`BTNode.tick` is py_trees' tick generator: like py_trees' own composites and decorators it yields every
+  node it visits (children first, then itself) as they finish their part of the tick, so py_trees' visitors
+  (``SnapshotVisitor``, ``DebugVisitor``), ``py_trees.display`` and a ``BehaviourTree``'s tick handlers see the
+  whole traversal. The generator's return value is the tick's result, which a parent takes with
+  ``result = yield from child.tick()``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar, Final
+from typing import TYPE_CHECKING, Any, ClassVar, Final, cast
 
 from py_trees import behaviour, common, composites, decorators
 from py_trees.ports import PortInformation, PortsMixin
@@ -40,6 +45,19 @@ Status = common.Status
 SKIPPED: Final = Status.INVALID
 
 StatusObserver = Callable[["BTNode", Status, Status], None]
+
+#: What a node's tick generator is: it yields the behaviours it visits and returns the tick's result.
+TickSteps = Generator[behaviour.Behaviour, None, Status]
+
+
+def run_to_end(steps: TickSteps) -> Status:
+    """Drive a tick generator to its end and return its result (for callers that ignore the visited nodes)."""
+    while True:
+        try:
+            next(steps)
+        except StopIteration as done:
+            result: Status = done.value
+            return result
 
 
 def status_name(status: Status) -> str:
@@ -114,25 +132,39 @@ class BTNode(PortsMixin):
                 observer(self, old, value)
 
     # ------------------------------------------------------------------ ticking
-    def execute_tick(self) -> Status:
-        """Tick once with preconditions and postconditions; return the status, or :data:`SKIPPED`."""
+    def tick(self) -> TickSteps:
+        """py_trees' tick generator: BehaviorTree.CPP's ``executeTick()``, yielding every node it visits.
+
+        The preconditions may decide the result without ticking the node; otherwise :meth:`tick_node` runs
+        (yielding what its children visit). A completed result runs the postconditions. The node yields
+        itself last, with its new status, and the generator returns the result, or :data:`SKIPPED`.
+        """
         decided = self._check_preconditions()
-        new_status = decided if decided is not None else self.tick_node()
-        if new_status == SKIPPED:
-            return SKIPPED
-        self.status = new_status
-        if new_status in (Status.SUCCESS, Status.FAILURE):
-            self._run_postconditions(new_status)
+        if decided is not None:
+            new_status = decided
+        else:
+            new_status = yield from self.tick_node()
+        if new_status != SKIPPED:
+            self.status = new_status
+            if new_status in (Status.SUCCESS, Status.FAILURE):
+                self._run_postconditions(new_status)
+        self.__dict__["_last_result"] = new_status
+        yield cast(behaviour.Behaviour, self)  # every concrete BTNode is a py_trees Behaviour too
         return new_status
 
-    def tick_node(self) -> Status:
-        """The node's own tick (BehaviorTree.CPP's ``tick()``); returns RUNNING, SUCCESS, FAILURE or SKIPPED."""
-        raise NotImplementedError
+    def execute_tick(self) -> Status:
+        """Tick once with preconditions and postconditions; return the status, or :data:`SKIPPED`."""
+        return run_to_end(self.tick())
 
-    def tick(self) -> Any:
-        """py_trees' tick generator, so that :class:`py_trees.trees.BehaviourTree` can drive the tree."""
-        self.execute_tick()
-        yield self
+    @property
+    def last_result(self) -> Status:
+        """What the last tick returned (:data:`SKIPPED` included; IDLE before the first tick)."""
+        return self.__dict__.get("_last_result", Status.INVALID)
+
+    def tick_node(self) -> TickSteps:
+        """The node's own tick (BehaviorTree.CPP's ``tick()``): yields the nodes it visits below it and returns
+        RUNNING, SUCCESS, FAILURE or SKIPPED."""
+        raise NotImplementedError
 
     def halt_node(self) -> None:
         """Halt this node (and what runs below it) and leave it IDLE, as BehaviorTree.CPP's ``haltNode()``."""
@@ -246,8 +278,9 @@ class BTAction(BTNode, behaviour.Behaviour):
     def __init__(self, name: str) -> None:
         super().__init__(name=name)
 
-    def tick_node(self) -> Status:
-        """Initialise when not running, update, and terminate on completion."""
+    def tick_node(self) -> TickSteps:
+        """Initialise when not running, update, and terminate on completion (a leaf visits nothing below it)."""
+        yield from ()
         if self.status != Status.RUNNING:
             self.initialise()
         new_status = self.update()

@@ -12,7 +12,7 @@ from __future__ import annotations
 from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
-from dream_bt.nodes.base import BTDecorator, Status
+from dream_bt.nodes.base import BTDecorator, Status, TickSteps
 
 
 class Delay(BTDecorator):
@@ -27,7 +27,7 @@ class Delay(BTDecorator):
         self.started_at: float | None = None
         self.delay_ms = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """RUNNING until the delay has passed; then the child's result."""
         now = self.clock.now()
         if self.started_at is None:
@@ -36,7 +36,7 @@ class Delay(BTDecorator):
             self.status = Status.RUNNING
         if (now - self.started_at) * 1000.0 < self.delay_ms - 1e-6:
             return Status.RUNNING
-        result = self.child.execute_tick()
+        result = yield from self.child.tick()
         if result in (Status.SUCCESS, Status.FAILURE):
             self.started_at = None
             self.reset_child()

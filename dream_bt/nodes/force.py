@@ -10,16 +10,16 @@ from __future__ import annotations
 
 from typing import ClassVar
 
-from dream_bt.nodes.base import BTDecorator, Status
+from dream_bt.nodes.base import BTDecorator, Status, TickSteps
 
 
 class _Force(BTDecorator):
     FORCED: ClassVar[Status] = Status.SUCCESS
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Tick the child; when it completes, return the forced status."""
         self.status = Status.RUNNING
-        result = self.child.execute_tick()
+        result = yield from self.child.tick()
         if result in (Status.SUCCESS, Status.FAILURE):
             self.reset_child()
             return self.FORCED

@@ -14,7 +14,7 @@ branch runs.
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status
+from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps
 
 
 class IfThenElse(BTControl):
@@ -27,12 +27,12 @@ class IfThenElse(BTControl):
         super().__init__(name=name, children=children)
         self.branch = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Check the condition once, then run the chosen branch to completion."""
         children = self.bt_children
         self.status = Status.RUNNING
         if self.branch == 0:
-            condition = children[0].execute_tick()
+            condition = yield from children[0].tick()
             if condition == Status.RUNNING:
                 return Status.RUNNING
             if condition == SKIPPED:
@@ -43,7 +43,7 @@ class IfThenElse(BTControl):
                 self.branch = 2
             else:
                 return Status.FAILURE
-        result = children[self.branch].execute_tick()
+        result = yield from children[self.branch].tick()
         if result == Status.RUNNING:
             return Status.RUNNING
         self.reset_children()

@@ -7,16 +7,16 @@
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import BTDecorator, Status
+from dream_bt.nodes.base import BTDecorator, Status, TickSteps
 
 
 class Inverter(BTDecorator):
     """BehaviorTree.CPP's ``Inverter``."""
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Tick the child and swap a completed result."""
         self.status = Status.RUNNING
-        result = self.child.execute_tick()
+        result = yield from self.child.tick()
         if result == Status.SUCCESS:
             self.reset_child()
             return Status.FAILURE

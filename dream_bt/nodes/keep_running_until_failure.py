@@ -9,16 +9,16 @@
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import BTDecorator, Status
+from dream_bt.nodes.base import BTDecorator, Status, TickSteps
 
 
 class KeepRunningUntilFailure(BTDecorator):
     """BehaviorTree.CPP's ``KeepRunningUntilFailure``."""
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """SUCCESS becomes RUNNING (the child starts over); FAILURE ends it."""
         self.status = Status.RUNNING
-        result = self.child.execute_tick()
+        result = yield from self.child.tick()
         if result == Status.FAILURE:
             self.reset_child()
             return Status.FAILURE

@@ -15,7 +15,7 @@ from typing import ClassVar
 
 from py_trees.behaviour import Behaviour
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status, halt_child
+from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps, halt_child
 
 
 class OrderedComposite(BTControl):
@@ -29,7 +29,7 @@ class OrderedComposite(BTControl):
         self.index = 0
         self.skipped_count = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Run children from the remembered one until one is decisive or all have passed."""
         children = self.bt_children
         if self.status not in (Status.RUNNING, Status.SUCCESS, Status.FAILURE):
@@ -38,7 +38,7 @@ class OrderedComposite(BTControl):
         while self.index < len(children):
             child = children[self.index]
             self.current_child = child
-            result = child.execute_tick()
+            result = yield from child.tick()
             if result == Status.RUNNING:
                 return Status.RUNNING
             if result == self.DECISIVE:
@@ -64,14 +64,14 @@ class ReactiveComposite(BTControl):
     DECISIVE: ClassVar[Status] = Status.FAILURE
     EXHAUSTED: ClassVar[Status] = Status.SUCCESS
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Tick from the first child; RUNNING halts the others, the decisive result resets all."""
         children = self.bt_children
         all_skipped = True
         self.status = Status.RUNNING
         for index, child in enumerate(children):
             self.current_child = child
-            result = child.execute_tick()
+            result = yield from child.tick()
             all_skipped = all_skipped and result == SKIPPED
             if result == Status.RUNNING:
                 for other_index, other in enumerate(children):

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from py_trees.ports import PortInformation
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status
+from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps
 
 
 class Parallel(BTControl):
@@ -41,7 +41,7 @@ class Parallel(BTControl):
         count = len(self.children)
         return max(count + value + 1, 0) if value < 0 else value
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Tick the children not yet completed, checking both thresholds after each."""
         success_setting = int(self.read("success_count"))
         failure_setting = int(self.read("failure_count"))
@@ -56,7 +56,7 @@ class Parallel(BTControl):
             raise self.runtime_error(f"failure_count {failure_setting} exceeds the {len(children)} children")
         for index, child in enumerate(children):
             if index not in self._completed:
-                result = child.execute_tick()
+                result = yield from child.tick()
                 if result == SKIPPED:
                     skipped += 1
                 elif result == Status.SUCCESS:

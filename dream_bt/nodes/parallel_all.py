@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from py_trees.ports import PortInformation
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status
+from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps
 
 
 class ParallelAll(BTControl):
@@ -32,7 +32,7 @@ class ParallelAll(BTControl):
         self._completed: set[int] = set()
         self._failures = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Tick every child not yet completed; decide once all have completed."""
         setting = int(self.read("max_failures"))
         children = self.bt_children
@@ -44,7 +44,7 @@ class ParallelAll(BTControl):
         for index, child in enumerate(children):
             if index in self._completed:
                 continue
-            result = child.execute_tick()
+            result = yield from child.tick()
             if result == Status.SUCCESS:
                 self._completed.add(index)
             elif result == Status.FAILURE:

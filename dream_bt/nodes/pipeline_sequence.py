@@ -13,7 +13,7 @@ one. A failure anywhere halts all children.
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status
+from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps
 
 
 class PipelineSequence(BTControl):
@@ -23,13 +23,13 @@ class PipelineSequence(BTControl):
         super().__init__(name=name, children=children)
         self.last_ticked = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Tick from the first child; stop at the furthest RUNNING child."""
         self.status = Status.RUNNING
         skipped = 0
         for index, child in enumerate(self.bt_children):
             self.current_child = child
-            result = child.execute_tick()
+            result = yield from child.tick()
             if result == Status.FAILURE:
                 self.reset_children()
                 self.last_ticked = 0

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from py_trees.ports import PortInformation
 
-from dream_bt.nodes.base import SKIPPED, BTDecorator, Status
+from dream_bt.nodes.base import SKIPPED, BTDecorator, Status, TickSteps
 from dream_bt.scripting import ScriptError, is_truthy, parse_script
 
 
@@ -28,7 +28,7 @@ class Precondition(BTDecorator):
         ),
     }
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Evaluate the script; tick the child or return the ``else`` status."""
         source = str(self.read("if"))
         try:
@@ -36,7 +36,7 @@ class Precondition(BTDecorator):
         except ScriptError as exc:
             raise self.runtime_error(f"script '{source.strip()}' failed: {exc}") from None
         if is_truthy(value):
-            result = self.child.execute_tick()
+            result = yield from self.child.tick()
             if result in (Status.SUCCESS, Status.FAILURE):
                 self.reset_child()
             return result

@@ -15,7 +15,7 @@ from __future__ import annotations
 from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
-from dream_bt.nodes.base import BTDecorator, Status
+from dream_bt.nodes.base import BTDecorator, Status, TickSteps
 
 
 class RateController(BTDecorator):
@@ -30,7 +30,7 @@ class RateController(BTDecorator):
         self.started_at = 0.0
         self.first_time = True
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Tick the child on the first tick, while it runs, and once each period has passed."""
         hz = float(self.read("hz"))
         period = 1.0 / hz if hz > 0 else 0.0
@@ -41,7 +41,7 @@ class RateController(BTDecorator):
         self.status = Status.RUNNING
         if self.first_time or self.child.status == Status.RUNNING or now - self.started_at >= period - 1e-9:
             self.first_time = False
-            result = self.child.execute_tick()
+            result = yield from self.child.tick()
             if result == Status.RUNNING:
                 return Status.RUNNING
             self.reset_child()

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from py_trees.ports import PortInformation
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status, halt_child
+from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps, halt_child
 
 
 class RecoveryNode(BTControl):
@@ -34,14 +34,14 @@ class RecoveryNode(BTControl):
         self.index = 0
         self.retries = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Alternate between the action and its recovery until success, a failed recovery, or no retries left."""
         retries_allowed = int(self.read("number_of_retries"))
         action, recovery = self.bt_children
         self.status = Status.RUNNING
         while self.retries <= retries_allowed:
             if self.index == 0:
-                result = action.execute_tick()
+                result = yield from action.tick()
                 if result == SKIPPED:
                     self._halt_in_place()
                     return SKIPPED
@@ -57,7 +57,7 @@ class RecoveryNode(BTControl):
                     self._halt_in_place()
                     return Status.FAILURE
             else:
-                result = recovery.execute_tick()
+                result = yield from recovery.tick()
                 if result == SKIPPED:
                     self.index = 0
                     halt_child(recovery)

@@ -14,7 +14,7 @@ from __future__ import annotations
 from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
-from dream_bt.nodes.base import SKIPPED, BTDecorator, Status
+from dream_bt.nodes.base import SKIPPED, BTDecorator, Status, TickSteps
 
 
 class Repeat(BTDecorator):
@@ -28,14 +28,14 @@ class Repeat(BTDecorator):
         super().__init__(name=name, child=child)
         self.cycles = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Tick the child again after each success until the count is reached."""
         limit = int(self.read("num_cycles"))
         keep_going = self.cycles < limit or limit == -1
         self.status = Status.RUNNING
         while keep_going:
             previous = self.child.status
-            result = self.child.execute_tick()
+            result = yield from self.child.tick()
             if result == Status.SUCCESS:
                 self.cycles += 1
                 keep_going = self.cycles < limit or limit == -1

@@ -16,7 +16,7 @@ from __future__ import annotations
 from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
-from dream_bt.nodes.base import SKIPPED, BTDecorator, Status
+from dream_bt.nodes.base import SKIPPED, BTDecorator, Status, TickSteps
 
 
 class RetryUntilSuccessful(BTDecorator):
@@ -30,14 +30,14 @@ class RetryUntilSuccessful(BTDecorator):
         super().__init__(name=name, child=child)
         self.attempts = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Retry the child on failure while attempts remain."""
         limit = int(self.read("num_attempts"))
         keep_going = self.attempts < limit or limit == -1
         self.status = Status.RUNNING
         while keep_going:
             previous = self.child.status
-            result = self.child.execute_tick()
+            result = yield from self.child.tick()
             if result == Status.SUCCESS:
                 self.attempts = 0
                 self.reset_child()

@@ -13,7 +13,7 @@ The first child to succeed succeeds the node; when every child has failed in tur
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status
+from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps
 
 
 class RoundRobin(BTControl):
@@ -24,7 +24,7 @@ class RoundRobin(BTControl):
         self.index = 0
         self.failed = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Tick from the current child, wrapping around, until one runs or succeeds or all fail."""
         children = self.bt_children
         self.status = Status.RUNNING
@@ -32,7 +32,7 @@ class RoundRobin(BTControl):
         while self.failed + skipped < len(children):
             child = children[self.index]
             self.current_child = child
-            result = child.execute_tick()
+            result = yield from child.tick()
             if result != Status.RUNNING:
                 self.index = (self.index + 1) % len(children)
             if result == Status.SUCCESS:

@@ -12,7 +12,7 @@ from __future__ import annotations
 from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
-from dream_bt.nodes.base import SKIPPED, BTDecorator, Status
+from dream_bt.nodes.base import SKIPPED, BTDecorator, Status, TickSteps
 
 
 class RunOnce(BTDecorator):
@@ -31,13 +31,13 @@ class RunOnce(BTDecorator):
         super().__init__(name=name, child=child)
         self.done: Status | None = None
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Pass through until the first completion, then skip or replay it."""
         skip = bool(self.read("then_skip"))
         if self.done is not None:
             return SKIPPED if skip else self.done
         self.status = Status.RUNNING
-        result = self.child.execute_tick()
+        result = yield from self.child.tick()
         if result in (Status.SUCCESS, Status.FAILURE):
             self.done = result
             self.reset_child()

@@ -14,7 +14,7 @@ back to the tree (RUNNING) before the next child starts, so the tree stays inter
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status, halt_child
+from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps, halt_child
 
 
 class SequenceWithMemory(BTControl):
@@ -25,7 +25,7 @@ class SequenceWithMemory(BTControl):
         self.index = 0
         self.skipped_count = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Resume at the remembered child; on FAILURE halt from there on but keep the position."""
         children = self.bt_children
         if self.status not in (Status.RUNNING, Status.SUCCESS, Status.FAILURE):
@@ -35,7 +35,7 @@ class SequenceWithMemory(BTControl):
             child = children[self.index]
             self.current_child = child
             previous = child.status
-            result = child.execute_tick()
+            result = yield from child.tick()
             if result == Status.RUNNING:
                 return Status.RUNNING
             if result == Status.FAILURE:

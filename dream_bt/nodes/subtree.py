@@ -11,7 +11,7 @@ A literal attribute (``attempts="3"``) sets that entry in the subtree's own blac
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import BTDecorator, Status
+from dream_bt.nodes.base import BTDecorator, Status, TickSteps
 
 
 class SubTree(BTDecorator):
@@ -19,11 +19,11 @@ class SubTree(BTDecorator):
 
     BT_CATEGORY = "SubTree"
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Tick the subtree's root; reset it when it completes."""
         if self.status == Status.INVALID:
             self.status = Status.RUNNING
-        result = self.child.execute_tick()
+        result = yield from self.child.tick()
         if result in (Status.SUCCESS, Status.FAILURE):
             self.reset_child()
         return result

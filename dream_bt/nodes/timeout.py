@@ -16,7 +16,7 @@ from __future__ import annotations
 from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
-from dream_bt.nodes.base import BTDecorator, Status
+from dream_bt.nodes.base import BTDecorator, Status, TickSteps
 
 
 class Timeout(BTDecorator):
@@ -31,7 +31,7 @@ class Timeout(BTDecorator):
         self.started_at: float | None = None
         self.limit_ms = 0
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Start the deadline on the first tick; fail once it has passed with the child running."""
         now = self.clock.now()
         if self.started_at is None:
@@ -47,7 +47,7 @@ class Timeout(BTDecorator):
             self.feedback_message = f"timed out after {self.limit_ms} ms"
             self.started_at = None
             return Status.FAILURE
-        result = self.child.execute_tick()
+        result = yield from self.child.tick()
         if result in (Status.SUCCESS, Status.FAILURE):
             self.started_at = None
             self.reset_child()

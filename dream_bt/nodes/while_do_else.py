@@ -11,7 +11,7 @@
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status, halt_child
+from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps, halt_child
 
 
 class WhileDoElse(BTControl):
@@ -20,11 +20,11 @@ class WhileDoElse(BTControl):
     MIN_CHILDREN = 2
     MAX_CHILDREN = 3
 
-    def tick_node(self) -> Status:
+    def tick_node(self) -> TickSteps:
         """Re-check the condition, halt the other branch, run this one."""
         children = self.bt_children
         self.status = Status.RUNNING
-        condition = children[0].execute_tick()
+        condition = yield from children[0].tick()
         if condition == Status.RUNNING:
             return Status.RUNNING
         if condition == SKIPPED:
@@ -32,10 +32,10 @@ class WhileDoElse(BTControl):
         if condition == Status.SUCCESS:
             if len(children) == 3:
                 halt_child(children[2])
-            result = children[1].execute_tick()
+            result = yield from children[1].tick()
         elif len(children) == 3:
             halt_child(children[1])
-            result = children[2].execute_tick()
+            result = yield from children[2].tick()
         else:
             result = Status.FAILURE
         if result == Status.RUNNING:
