@@ -1,8 +1,9 @@
 """Adapters of the real models, loaded from local folders given in the configuration; nothing is downloaded.
 
 - `VisionLanguageEncoder`: SigLIP (so400m in the paper) or CLIP through `transformers.AutoModel` /
-  `AutoProcessor`: text features, and per-patch image features from a grid of overlapping crops (each crop's pooled
-  image embedding, in the text space, is given to the patches it covers; OK-Robot and DovSG embed crops too).
+  `AutoProcessor`: text features, and per-patch image features from overlapping crops (each crop's pooled image
+  embedding is in the text space; a cell of the feature grid takes the mean of the crops covering it; OK-Robot and
+  DovSG embed crops too).
 - `Owlv2Detector`: OWLv2 (`Owlv2ForObjectDetection`), boxes for one text query.
 - `SamSegmenter`: SAM (`SamModel`), a mask for a box prompt, for grasping.
 
@@ -87,18 +88,23 @@ def _pil(rgb: np.ndarray) -> Any:
 class VisionLanguageEncoder:
     """SigLIP or CLIP text and per-patch image features from a local folder.
 
-    Image patches: the image is covered by a `grid` of crops (rows x cols) overlapping by half; every crop is
-    embedded with `get_image_features` and each cell of the feature grid takes the mean of the crops covering it.
+    Image patches: the image is cut into a `grid` of cells (rows x cols); every 2 x 2 block of cells is one crop
+    (so neighbouring crops overlap by half, (rows - 1) x (cols - 1) crops in all), embedded with
+    `get_image_features`; each cell's feature is the normalised mean of the embeddings of the crops covering it
+    (one at a corner, two along an edge, four inside).
 
     Args:
         config: `encoder` picks "siglip" (`siglip_path`) or "clip" (`clip_path`); `device`.
-        grid: (rows, cols) of the feature grid.
+        grid: (rows, cols) of the feature grid, each at least 2.
 
     Raises:
         ModelFolderError: the folder is not configured, missing, or not loadable.
+        ValueError: for a grid under 2 x 2.
     """
 
     def __init__(self, config: LocalizerConfig, grid: tuple[int, int] = (6, 8)) -> None:
+        if len(grid) != 2 or min(grid) < 2:
+            raise ValueError(f"VisionLanguageEncoder grid is {grid}; expected (rows, cols), each at least 2")
         import torch
         from transformers import AutoModel, AutoProcessor
 
@@ -140,19 +146,27 @@ class VisionLanguageEncoder:
         return np.asarray(torch.nn.functional.normalize(feats.float(), dim=-1).cpu().numpy(), dtype=np.float32)
 
     def encode_patches(self, image: ImageView) -> FeatureMap:
-        """A (rows, cols, D) feature grid from overlapping crops."""
+        """A (rows, cols, D) feature grid: per cell, the mean of the overlapping crops that cover it."""
         h, w = image.shape
         gh, gw = self.grid
-        ch, cw = 2 * h / (gh + 1), 2 * w / (gw + 1)  # crops span two cells of a (gh + 1) x (gw + 1) lattice
-        crops, spans = [], []
-        for i in range(gh):
-            for j in range(gw):
-                r0, c0 = int(i * ch / 2), int(j * cw / 2)
-                crops.append(image.rgb[r0 : int(r0 + ch), c0 : int(c0 + cw)])
-                spans.append((i, j))
-        feats = self._embed_images(crops)
-        grid = feats.reshape(gh, gw, -1)
-        return FeatureMap(grid / (np.linalg.norm(grid, axis=-1, keepdims=True) + 1e-12), (h, w))
+        crops = [image.rgb[r0:r1, c0:c1] for r0, r1, c0, c1 in crop_windows((h, w), self.grid)]
+        feats = self._embed_images(crops).reshape(gh - 1, gw - 1, -1)
+        total = np.zeros((gh, gw, feats.shape[-1]), np.float64)
+        for di in (0, 1):  # crop (i, j) covers cells (i + di, j + dj)
+            for dj in (0, 1):
+                total[di : di + gh - 1, dj : dj + gw - 1] += feats
+        grid = total / (np.linalg.norm(total, axis=-1, keepdims=True) + 1e-12)
+        return FeatureMap(grid.astype(np.float32), (h, w))
+
+
+def crop_windows(shape: tuple[int, int], grid: tuple[int, int]) -> list[tuple[int, int, int, int]]:
+    """The pixel windows (r0, r1, c0, c1) of the encoder's crops, row by row: crop (i, j) spans cells i, i + 1 and
+    j, j + 1 of a `grid` (rows, cols) of equal cells over an image of `shape` (H, W)."""
+    h, w = shape
+    gh, gw = grid
+    rows = [round(k * h / gh) for k in range(gh + 1)]
+    cols = [round(k * w / gw) for k in range(gw + 1)]
+    return [(rows[i], rows[i + 2], cols[j], cols[j + 2]) for i in range(gh - 1) for j in range(gw - 1)]
 
 
 class Owlv2Detector:
