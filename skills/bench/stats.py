@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 Z95 = 1.959963984540054
 """The 97.5 % quantile of the standard normal: the z of a two-sided 95 % interval."""
@@ -64,7 +65,7 @@ class Rate:
         """The Wilson 95 % interval."""
         return wilson_interval(self.successes, self.trials)
 
-    def to_json(self) -> dict[str, float | int]:
+    def to_json(self) -> dict[str, Any]:
         """`{"successes": k, "trials": n, "rate": k/n, "wilson95": [lo, hi]}` as plain values."""
         lo, hi = self.interval
         return {"successes": self.successes, "trials": self.trials, "rate": self.value, "wilson95": [lo, hi]}
