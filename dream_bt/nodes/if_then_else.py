@@ -9,12 +9,27 @@
     </IfThenElse>
 
 With two children, a failing condition fails the node. The condition is not re-checked while the chosen
-branch runs.
+branch runs. A condition that returns SKIPPED (a precondition attribute skipped it) is an error of the tree:
+BehaviorTree.CPP throws "Something unexpected happened in IfThenElseNode" there, and dream-bt stops the tree
+with an error naming the node and where it was written.
 """
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps
+from dream_bt.errors import TreeRuntimeError
+from dream_bt.nodes.base import SKIPPED, BTControl, BTNode, Status, TickSteps
+
+
+def skipped_condition_error(node: BTControl, condition: BTNode) -> TreeRuntimeError:
+    """The error of an IfThenElse or WhileDoElse whose condition child was skipped.
+
+    BehaviorTree.CPP has no branch to take for a SKIPPED condition: IfThenElse throws a logic error and
+    WhileDoElse returns IDLE, which its parent rejects. Either way the tree stops.
+    """
+    return node.runtime_error(
+        f"{node.BT_ID}'s condition '{condition.name}' (its first child) was skipped; "
+        "the condition must return SUCCESS or FAILURE (do not give it _skipIf or _while)"
+    )
 
 
 class IfThenElse(BTControl):
@@ -36,7 +51,7 @@ class IfThenElse(BTControl):
             if condition == Status.RUNNING:
                 return Status.RUNNING
             if condition == SKIPPED:
-                return SKIPPED
+                raise skipped_condition_error(self, children[0])
             if condition == Status.SUCCESS:
                 self.branch = 1
             elif len(children) == 3:

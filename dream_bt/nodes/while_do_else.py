@@ -7,11 +7,15 @@
         <Explore query="{pick}"/>   <!-- while the battery is fine -->
         <Dock/>                     <!-- halted Explore; runs when it is not -->
     </WhileDoElse>
+
+A condition that returns SKIPPED is an error of the tree, as in IfThenElse (BehaviorTree.CPP returns IDLE
+there, which every parent rejects).
 """
 
 from __future__ import annotations
 
 from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps, halt_child
+from dream_bt.nodes.if_then_else import skipped_condition_error
 
 
 class WhileDoElse(BTControl):
@@ -28,7 +32,7 @@ class WhileDoElse(BTControl):
         if condition == Status.RUNNING:
             return Status.RUNNING
         if condition == SKIPPED:
-            return SKIPPED
+            raise skipped_condition_error(self, children[0])
         if condition == Status.SUCCESS:
             if len(children) == 3:
                 halt_child(children[2])
