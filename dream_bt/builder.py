@@ -17,7 +17,7 @@ from dream_bt.blackboard import Scope
 from dream_bt.errors import MissingImplementationError, TreeFileError, TreeValidationError
 from dream_bt.nodes.base import BTNode, NodeBinding, Status, TreeContext, status_name
 from dream_bt.nodes.subtree import SubTree
-from dream_bt.ports import blackboard_key, parse_text
+from dream_bt.ports import blackboard_key, literal_value, parse_text
 from dream_bt.registry import NodeRegistry
 from dream_bt.scripting import parse_script
 from dream_bt.treemodel import POSTCONDITION_ATTRIBUTES, PRECONDITION_ATTRIBUTES, NodeSpec, TreeLibrary
@@ -137,7 +137,8 @@ class _Builder:
                 literals[port_name] = port.default
         child_scope = scope.child(spec.attributes.get("name") or tree_id, remap, autoremap)
         for key, text in literals.items():
-            Blackboard.storage[child_scope.own_key(key)] = text
+            # BehaviorTree.CPP types a literal SubTree port by its text ("3" an int, "2.5" a double).
+            Blackboard.storage[child_scope.own_key(key)] = literal_value(text)
         assert tree.root is not None  # validated
         root = self.build(tree.root, child_scope, path, {})
         node = SubTree(name=spec.name if spec.attributes.get("name") else tree_id, child=root)

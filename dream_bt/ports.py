@@ -24,6 +24,11 @@ _KEY = re.compile(r"^@?[A-Za-z_][A-Za-z0-9_.\-]*$|^=$")
 _TRUE = ("true", "1", "yes", "on")
 _FALSE = ("false", "0", "no", "off")
 
+# What BehaviorTree.CPP reads as a number when a text has no declared type: an optional minus sign, then
+# digits (an int; Python's int also holds every int64), or a decimal/exponent form (a double).
+_INT_TEXT = re.compile(r"^-?[0-9]+$")
+_REAL_TEXT = re.compile(r"^-?([0-9]+\.[0-9]*|\.[0-9]+|[0-9]+(\.[0-9]*)?[eE][-+]?[0-9]+|\.[0-9]+[eE][-+]?[0-9]+)$")
+
 _CPP_NAMES: dict[Any, str] = {str: "std::string", int: "int", float: "double", bool: "bool"}
 
 
@@ -46,6 +51,21 @@ def type_name(data_type: Any) -> str:
         (inner,) = typing.get_args(data_type) or (str,)
         return f"std::vector<{type_name(inner)}>"
     return getattr(data_type, "__name__", str(data_type))
+
+
+def literal_value(text: str) -> int | float | str:
+    """A literal with no declared type, typed by its text: ``"3"`` is an int, ``"2.5"`` a double, else a string.
+
+    This is how BehaviorTree.CPP types a literal SubTree port (``<SubTree ID="X" n="3"/>``): an integer text
+    is an int (``"10000000000"`` included: BT.CPP's int64), a decimal or exponent text is a double, anything
+    else (``"kitchen"``, ``"true"``, ``" 3"``, ``"0x10"``) stays the text. So ``n + 1`` inside the subtree is
+    arithmetic, and a port of type ``str`` that reads the entry gets the number back as text.
+    """
+    if _INT_TEXT.match(text):
+        return int(text)
+    if _REAL_TEXT.match(text):
+        return float(text)
+    return text
 
 
 def parse_text(text: str, data_type: Any) -> Any:

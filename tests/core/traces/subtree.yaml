@@ -147,3 +147,64 @@ cases:
         statuses: {}
         blackboard: {ticks_A: 1}
         absent: [ticks_SB]
+
+  - description: a literal port that reads as an integer is an int in the subtree
+    why: >
+      Issue 9 section 3: BT.CPP 4.10 types a literal SubTree port by its text (basic_types.h convertFromString,
+      the Any made from the text), so "3" is an int and n + 1 is arithmetic (computed in double, as every
+      + of two numbers: 4.0). The 4.x xml_parsing.cpp copies read here (recursivelyCreateSubtree) store the
+      text with new_bb->set(name, std::string); the typing is taken from the issue, not re-read in 4.10.
+    xml: |
+      <root BTCPP_format="4" main_tree_to_execute="Main">
+        <BehaviorTree ID="Main">
+          <SubTree name="ST" ID="Sub" n="3" out="{m}" copy="{k}"/>
+        </BehaviorTree>
+        <BehaviorTree ID="Sub">
+          <Script name="Calc" code="out := n + 1; copy := n"/>
+        </BehaviorTree>
+      </root>
+    tree_id: Main
+    ticks: 3
+    expect:
+      - root: SUCCESS
+        statuses: {}
+        blackboard: {m: 4.0, k: 3}
+        absent: [n, out, copy]
+
+  - description: a literal beyond 32 bits is an int64 and a decimal literal is a double
+    why: >
+      As the case above (issue 9 section 3): "10000000000" is BT.CPP's int64, "2.5" a double; := stores
+      the value with its type, so the copies are exact.
+    xml: |
+      <root BTCPP_format="4" main_tree_to_execute="Main">
+        <BehaviorTree ID="Main">
+          <SubTree name="ST" ID="Sub" big="10000000000" x="2.5" o1="{b}" o2="{y}" o3="{z}"/>
+        </BehaviorTree>
+        <BehaviorTree ID="Sub">
+          <Script name="Calc" code="o1 := big; o2 := x; o3 := x * 2"/>
+        </BehaviorTree>
+      </root>
+    tree_id: Main
+    ticks: 3
+    expect:
+      - root: SUCCESS
+        statuses: {}
+        blackboard: {b: 10000000000, y: 2.5, z: 5.0}
+
+  - description: a literal that is not a number stays a string, words that look boolean included
+    why: Issue 9 section 3, "anything else a string"; 'a' + 'b' concatenates two strings.
+    xml: |
+      <root BTCPP_format="4" main_tree_to_execute="Main">
+        <BehaviorTree ID="Main">
+          <SubTree name="ST" ID="Sub" w="kitchen" t="true" v="3 apples" o1="{r}" o2="{s}" o3="{u}"/>
+        </BehaviorTree>
+        <BehaviorTree ID="Sub">
+          <Script name="Calc" code="o1 := w + '!'; o2 := t; o3 := v"/>
+        </BehaviorTree>
+      </root>
+    tree_id: Main
+    ticks: 3
+    expect:
+      - root: SUCCESS
+        statuses: {}
+        blackboard: {r: kitchen!, s: "true", u: 3 apples}
