@@ -4,7 +4,8 @@ A Sequence and a Fallback are the same loop with the roles of SUCCESS and FAILUR
 result of a child ends the node with that result, the other result moves on to the next child, and when every
 child has moved on the node ends with the other result. Each comes in two shapes:
 
-* :class:`OrderedComposite` remembers the running child and resumes there (``Sequence``, ``Fallback``);
+* :class:`OrderedComposite` remembers the running child and resumes there (``Sequence``, ``Fallback``, and
+  with its two settings ``SequenceWithMemory``);
 * :class:`ReactiveComposite` re-ticks every child from the first on each tick and halts the others when one
   runs (``ReactiveSequence``, ``ReactiveFallback``).
 """
@@ -19,10 +20,18 @@ from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps, halt_chil
 
 
 class OrderedComposite(BTControl):
-    """Children in order from the remembered one; the decisive result completes the node and resets it."""
+    """Children in order from the remembered one; the decisive result completes the node and resets it.
+
+    Two class settings give ``SequenceWithMemory`` from the same loop: :attr:`ONE_CHILD_PER_TICK` (a child that
+    was IDLE and completed hands control back to the tree, BT.CPP's ``requiresWakeUp() && prev_status == IDLE``
+    return) and :attr:`KEEP_POSITION` (a decisive child halts only itself and the children after it, and
+    neither it nor a halt moves the index back to the first child).
+    """
 
     DECISIVE: ClassVar[Status] = Status.FAILURE
     EXHAUSTED: ClassVar[Status] = Status.SUCCESS
+    ONE_CHILD_PER_TICK: ClassVar[bool] = False
+    KEEP_POSITION: ClassVar[bool] = False
 
     def __init__(self, name: str, children: list[Behaviour] | None = None) -> None:
         super().__init__(name=name, children=children)
@@ -38,24 +47,35 @@ class OrderedComposite(BTControl):
         while self.index < len(children):
             child = children[self.index]
             self.current_child = child
+            previous = child.status
             result = yield from child.tick()
             if result == Status.RUNNING:
                 return Status.RUNNING
             if result == self.DECISIVE:
-                self.reset_children()
-                self.index = 0
+                self._stop_at_decisive_child()
                 return self.DECISIVE
+            self.index += 1
             if result == SKIPPED:
                 self.skipped_count += 1
-            self.index += 1
+            elif self.ONE_CHILD_PER_TICK and previous == Status.INVALID and self.index < len(children):
+                return Status.RUNNING
         all_skipped = self.skipped_count == len(children)
         self.reset_children()
         self.index = 0
         return SKIPPED if all_skipped else self.EXHAUSTED
 
+    def _stop_at_decisive_child(self) -> None:
+        if self.KEEP_POSITION:
+            for later in self.bt_children[self.index :]:
+                halt_child(later)
+        else:
+            self.reset_children()
+            self.index = 0
+
     def on_halt(self) -> None:
-        """Start from the first child next time."""
-        self.index = 0
+        """Start from the first child next time (unless the node keeps its position)."""
+        if not self.KEEP_POSITION:
+            self.index = 0
 
 
 class ReactiveComposite(BTControl):

@@ -14,42 +14,14 @@ back to the tree (RUNNING) before the next child starts, so the tree stays inter
 
 from __future__ import annotations
 
-from dream_bt.nodes.base import SKIPPED, BTControl, Status, TickSteps, halt_child
+from dream_bt.nodes.base import Status
+from dream_bt.nodes.ordered import OrderedComposite
 
 
-class SequenceWithMemory(BTControl):
-    """BehaviorTree.CPP's ``SequenceWithMemory``."""
+class SequenceWithMemory(OrderedComposite):
+    """BehaviorTree.CPP's ``SequenceWithMemory``: a Sequence that keeps its position and runs one child per tick."""
 
-    def __init__(self, name: str, children: list | None = None) -> None:
-        super().__init__(name=name, children=children)
-        self.index = 0
-        self.skipped_count = 0
-
-    def tick_node(self) -> TickSteps:
-        """Resume at the remembered child; on FAILURE halt from there on but keep the position."""
-        children = self.bt_children
-        if self.status not in (Status.RUNNING, Status.SUCCESS, Status.FAILURE):
-            self.skipped_count = 0
-        self.status = Status.RUNNING
-        while self.index < len(children):
-            child = children[self.index]
-            self.current_child = child
-            previous = child.status
-            result = yield from child.tick()
-            if result == Status.RUNNING:
-                return Status.RUNNING
-            if result == Status.FAILURE:
-                for later in children[self.index :]:
-                    halt_child(later)
-                return Status.FAILURE
-            if result == SKIPPED:
-                self.skipped_count += 1
-                self.index += 1
-                continue
-            self.index += 1
-            if previous == Status.INVALID and self.index < len(children):
-                return Status.RUNNING
-        all_skipped = self.skipped_count == len(children)
-        self.reset_children()
-        self.index = 0
-        return SKIPPED if all_skipped else Status.SUCCESS
+    DECISIVE = Status.FAILURE
+    EXHAUSTED = Status.SUCCESS
+    ONE_CHILD_PER_TICK = True
+    KEEP_POSITION = True
