@@ -13,6 +13,7 @@ from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import BTDecorator, Status, TickSteps
+from dream_bt.nodes.deadline import Deadline
 
 
 class Delay(BTDecorator):
@@ -24,24 +25,22 @@ class Delay(BTDecorator):
 
     def __init__(self, name: str, child: Behaviour) -> None:
         super().__init__(name=name, child=child)
-        self.started_at: float | None = None
-        self.delay_ms = 0
+        self.deadline = Deadline()
 
     def tick_node(self) -> TickSteps:
         """RUNNING until the delay has passed; then the child's result."""
         now = self.clock.now()
-        if self.started_at is None:
-            self.delay_ms = int(self.read("delay_msec"))
-            self.started_at = now
+        if not self.deadline.armed:
+            self.deadline.arm(now, int(self.read("delay_msec")))
             self.status = Status.RUNNING
-        if (now - self.started_at) * 1000.0 < self.delay_ms - 1e-6:
+        if not self.deadline.passed(now):
             return Status.RUNNING
         result = yield from self.child.tick()
         if result in (Status.SUCCESS, Status.FAILURE):
-            self.started_at = None
+            self.deadline.cancel()
             self.reset_child()
         return result
 
     def on_halt(self) -> None:
         """Cancel the wait."""
-        self.started_at = None
+        self.deadline.cancel()

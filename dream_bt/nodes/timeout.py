@@ -17,6 +17,7 @@ from py_trees.behaviour import Behaviour
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import BTDecorator, Status, TickSteps
+from dream_bt.nodes.deadline import Deadline
 
 
 class Timeout(BTDecorator):
@@ -28,31 +29,29 @@ class Timeout(BTDecorator):
 
     def __init__(self, name: str, child: Behaviour) -> None:
         super().__init__(name=name, child=child)
-        self.started_at: float | None = None
-        self.limit_ms = 0
+        self.deadline = Deadline()
 
     def tick_node(self) -> TickSteps:
         """Start the deadline on the first tick; fail once it has passed with the child running."""
         now = self.clock.now()
-        if self.started_at is None:
-            self.limit_ms = int(self.read("msec"))
-            self.started_at = now
+        if not self.deadline.armed:
+            self.deadline.arm(now, int(self.read("msec")))
             self.status = Status.RUNNING
         elif (
-            self.limit_ms > 0
-            and (now - self.started_at) * 1000.0 >= self.limit_ms - 1e-6
+            self.deadline.duration_ms > 0  # BT.CPP arms no timer for msec <= 0: the child may run forever
+            and self.deadline.passed(now)
             and self.child.status == Status.RUNNING
         ):
             self.child.halt_node()
-            self.feedback_message = f"timed out after {self.limit_ms} ms"
-            self.started_at = None
+            self.feedback_message = f"timed out after {self.deadline.duration_ms} ms"
+            self.deadline.cancel()
             return Status.FAILURE
         result = yield from self.child.tick()
         if result in (Status.SUCCESS, Status.FAILURE):
-            self.started_at = None
+            self.deadline.cancel()
             self.reset_child()
         return result
 
     def on_halt(self) -> None:
         """Cancel the deadline."""
-        self.started_at = None
+        self.deadline.cancel()
