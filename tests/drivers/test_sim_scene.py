@@ -16,8 +16,8 @@ from drivers.sim.scene import SceneError, list_scenes, load_scene, parse_scene
 SCENES = ["S1", "S2", "S3", "S4"]
 SIZES = {"S1": (8, 8), "S2": (6, 12), "S3": (12, 14), "S4": (12, 14)}
 REQUIRED = [
-    "orange", "tangerine", "red pepper", "green pepper", "yellow pepper", "hot dog", "hamburger",
-    "blue mug", "white mug", "green bowl", "red bowl", "blue bowl", "basket",
+    "orange", "tangerine", "mandarin orange", "red pepper", "green pepper", "yellow pepper", "hot dog", "hamburger",
+    "cup", "blue mug", "white mug", "green bowl", "red bowl", "blue bowl", "basket",
 ]  # fmt: skip
 
 
@@ -43,6 +43,24 @@ def test_scene_contents(name: str) -> None:
     # every graspable object fits the gripper across some axis
     for o in graspable:
         assert min(o.extents[0], o.extents[1]) <= 0.086, o.name
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_look_alikes_stand_beside_their_targets(name: str) -> None:
+    """The paper's distractors share the target's surface, so the detector and verifier must tell them apart."""
+    s = load_scene(name)
+
+    def beside(a: str, b: str, within: float) -> bool:
+        oa, ob = s.object(a), s.object(b)
+        return oa.on == ob.on and math.dist(oa.at, ob.at) < within
+
+    assert beside("orange", "tangerine", 0.35) and beside("orange", "mandarin orange", 0.35)
+    assert beside("green pepper", "green bowl", 0.3)
+    assert any(beside("cup", mug, 0.45) for mug in ("blue mug", "white mug"))
+    bowls = [o for o in s.objects if o.container == "bowl"]
+    assert any(a.on == b.on and a.colour != b.colour for i, a in enumerate(bowls) for b in bowls[i + 1 :])
+    peppers = [s.object(f"{c} pepper") for c in ("red", "green", "yellow")]
+    assert len({p.on for p in peppers}) == 1
 
 
 def _density_and_min_gap(name: str) -> tuple[float, float]:

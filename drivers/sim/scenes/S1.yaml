@@ -20,19 +20,20 @@ furniture:
 
 containers:
   - {name: red bowl, type: bowl, size: [0.18, 0.07], colour: [200, 30, 30], on: table_1, at: [2.3, 6.08]}
-  - {name: blue bowl, type: bowl, size: [0.18, 0.07], colour: [40, 70, 200], on: table_2, at: [5.68, 5.95]}
-  - {name: green bowl, type: bowl, size: [0.18, 0.07], colour: [40, 160, 50], on: counter_1, at: [4.7, 0.44]}
+  - {name: blue bowl, type: bowl, size: [0.18, 0.07], colour: [40, 70, 200], on: table_1, at: [2.4, 6.35]}
+  - {name: green bowl, type: bowl, size: [0.18, 0.07], colour: [40, 160, 50], on: counter_1, at: [3.97, 0.44]}
   - {name: basket, type: basket, size: [0.36, 0.26, 0.14], colour: [150, 110, 60], on: floor, at: [6.8, 1]}
 
 objects:
   - {name: orange, shape: sphere, size: [0.075], colour: orange, on: table_1, at: [1.65, 6.02]}
   - {name: apple, shape: sphere, size: [0.075], colour: [170, 25, 35], on: table_1, at: [2, 6.35]}
-  - {name: tangerine, shape: ellipsoid, size: [0.062, 0.062, 0.052], colour: tangerine, on: table_2, at: [6, 5.3]}
+  - {name: tangerine, shape: ellipsoid, size: [0.062, 0.062, 0.052], colour: tangerine, on: table_1, at: [1.62, 6.25]}
+  - {name: mandarin orange, shape: sphere, size: [0.07], colour: tangerine, on: table_1, at: [1.85, 6.05]}
   - {name: hot dog, shape: ellipsoid, size: [0.16, 0.045, 0.045], colour: [205, 125, 70], on: table_2, at: [6, 5.65], yaw: 90}
   - {name: hamburger, shape: cylinder, size: [0.08, 0.055], colour: [175, 105, 50], on: table_2, at: [6, 5.85]}
   - {name: red pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: red, on: counter_1, at: [3.5, 0.48]}
-  - {name: green pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: [30, 130, 40], on: counter_1, at: [3.65, 0.48]}
-  - {name: yellow pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: yellow, on: counter_1, at: [3.8, 0.48]}
+  - {name: green pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: [30, 130, 40], on: counter_1, at: [3.8, 0.48]}
+  - {name: yellow pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: yellow, on: counter_1, at: [3.65, 0.48]}
   - {name: soda can, shape: cylinder, size: [0.066, 0.122], colour: [200, 20, 25], on: counter_1, at: [4.2, 0.46], specular: true}
   - {name: bottle, shape: cylinder, size: [0.065, 0.22], colour: [60, 140, 200], on: counter_1, at: [5, 0.51], specular: true}
   - {name: blue mug, shape: cylinder, size: [0.08, 0.095], colour: blue, on: side_table, at: [0.85, 2.15]}

@@ -26,23 +26,24 @@ furniture:
   - {name: chair_7, type: chair, size: [0.45, 0.45, 0.9], pose: [4.2, 8.6, -90]}
 
 containers:
-  - {name: green bowl, type: bowl, size: [0.18, 0.07], colour: [40, 160, 50], on: counter_1, at: [0.24, 2.1]}
-  - {name: blue bowl, type: bowl, size: [0.18, 0.07], colour: [40, 70, 200], on: table_3, at: [4.7, 8.9]}
+  - {name: green bowl, type: bowl, size: [0.18, 0.07], colour: [40, 160, 50], on: counter_1, at: [0.24, 3.3]}
+  - {name: blue bowl, type: bowl, size: [0.18, 0.07], colour: [40, 70, 200], on: counter_2, at: [3.25, 11.52]}
   - {name: red bowl, type: bowl, size: [0.18, 0.07], colour: [200, 30, 30], on: counter_2, at: [3.5, 11.52]}
   - {name: basket, type: basket, size: [0.36, 0.26, 0.14], colour: [150, 110, 60], on: floor, at: [5.3, 10.4]}
 
 objects:
   - {name: orange, shape: sphere, size: [0.075], colour: orange, on: table_2, at: [2.55, 8.4]}
-  - {name: tangerine, shape: ellipsoid, size: [0.062, 0.062, 0.052], colour: tangerine, on: table_1, at: [2.9, 3.75]}
+  - {name: tangerine, shape: ellipsoid, size: [0.062, 0.062, 0.052], colour: tangerine, on: table_2, at: [2.35, 8.35]}
+  - {name: mandarin orange, shape: sphere, size: [0.07], colour: tangerine, on: table_2, at: [2.6, 8.15]}
   - {name: apple, shape: sphere, size: [0.075], colour: [170, 25, 35], on: table_1, at: [3.5, 3.75]}
   - {name: red pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: red, on: counter_1, at: [0.24, 2.8]}
-  - {name: green pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: [30, 130, 40], on: counter_1, at: [0.24, 2.95]}
-  - {name: yellow pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: yellow, on: counter_1, at: [0.24, 3.1]}
+  - {name: green pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: [30, 130, 40], on: counter_1, at: [0.24, 3.1]}
+  - {name: yellow pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: yellow, on: counter_1, at: [0.24, 2.95]}
   - {name: soda can, shape: cylinder, size: [0.066, 0.122], colour: [200, 20, 25], on: counter_1, at: [0.24, 2.5], specular: true}
   - {name: hot dog, shape: ellipsoid, size: [0.16, 0.045, 0.045], colour: [205, 125, 70], on: table_3, at: [4.7, 8.35], yaw: 90}
   - {name: hamburger, shape: cylinder, size: [0.08, 0.055], colour: [175, 105, 50], on: table_3, at: [4.7, 8.55]}
   - {name: blue mug, shape: cylinder, size: [0.08, 0.095], colour: blue, on: counter_2, at: [4.1, 11.52]}
-  - {name: white mug, shape: cylinder, size: [0.08, 0.095], colour: white, on: counter_2, at: [4.3, 11.52]}
+  - {name: white mug, shape: cylinder, size: [0.08, 0.095], colour: white, on: side_table, at: [5.33, 4.95]}
   - {name: bottle, shape: cylinder, size: [0.065, 0.22], colour: [60, 140, 200], on: counter_2, at: [4.7, 11.54], specular: true}
   - {name: cup, shape: cylinder, size: [0.07, 0.09], colour: [225, 215, 195], on: side_table, at: [5.5, 4.65]}
   - {name: lemon, shape: ellipsoid, size: [0.068, 0.055, 0.055], colour: [240, 225, 60], on: side_table, at: [5.65, 4.9]}

@@ -43,18 +43,19 @@ furniture:
   - {name: chair_10, type: chair, size: [0.45, 0.45, 0.9], pose: [1.5, 2.4, 0]}
 
 containers:
-  - {name: green bowl, type: bowl, size: [0.18, 0.07], colour: [40, 160, 50], on: island_1, at: [6.6, 5.85]}
+  - {name: green bowl, type: bowl, size: [0.18, 0.07], colour: [40, 160, 50], on: counter_low, at: [7.2, 0.48]}
   - {name: red bowl, type: bowl, size: [0.18, 0.07], colour: [200, 30, 30], on: table_b, at: [9.85, 2.45]}
-  - {name: blue bowl, type: bowl, size: [0.18, 0.07], colour: [40, 70, 200], on: table_e, at: [9.55, 12.2]}
+  - {name: blue bowl, type: bowl, size: [0.18, 0.07], colour: [40, 70, 200], on: table_b, at: [10.1, 2.72]}
   - {name: basket, type: basket, size: [0.36, 0.26, 0.14], colour: [150, 110, 60], on: floor, at: [4, 12.9]}
 
 objects:
   - {name: orange, shape: sphere, size: [0.075], colour: orange, on: table_c, at: [10.5, 7.9]}
-  - {name: tangerine, shape: ellipsoid, size: [0.062, 0.062, 0.052], colour: tangerine, on: table_a, at: [1.75, 6.1]}
+  - {name: tangerine, shape: ellipsoid, size: [0.062, 0.062, 0.052], colour: tangerine, on: table_c, at: [10.45, 7.65]}
+  - {name: mandarin orange, shape: sphere, size: [0.07], colour: tangerine, on: table_c, at: [10.2, 7.85]}
   - {name: apple, shape: sphere, size: [0.075], colour: [170, 25, 35], on: table_a, at: [1.75, 6.8]}
   - {name: red pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: red, on: counter_low, at: [6.7, 0.51]}
-  - {name: green pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: [30, 130, 40], on: counter_low, at: [6.85, 0.51]}
-  - {name: yellow pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: yellow, on: counter_low, at: [7, 0.51]}
+  - {name: green pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: [30, 130, 40], on: counter_low, at: [7, 0.51]}
+  - {name: yellow pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: yellow, on: counter_low, at: [6.85, 0.51]}
   - {name: hot dog, shape: ellipsoid, size: [0.16, 0.045, 0.045], colour: [205, 125, 70], on: island_2, at: [5.4, 6.75], yaw: 90}
   - {name: hamburger, shape: cylinder, size: [0.08, 0.055], colour: [175, 105, 50], on: island_2, at: [5.6, 6.75]}
   - {name: blue mug, shape: cylinder, size: [0.08, 0.095], colour: blue, on: table_d, at: [2.5, 11.95]}

@@ -51,22 +51,23 @@ furniture:
   - {name: chair_9, type: chair, size: [0.45, 0.45, 0.9], pose: [2, 7.7, 0]}
 
 containers:
-  - {name: green bowl, type: bowl, size: [0.18, 0.07], colour: [40, 160, 50], on: counter_l, at: [0.21, 4.9]}
+  - {name: green bowl, type: bowl, size: [0.18, 0.07], colour: [40, 160, 50], on: bench_3b, at: [8.45, 5.05]}
   - {name: red bowl, type: bowl, size: [0.18, 0.07], colour: [200, 30, 30], on: bench_1b, at: [7.82, 2]}
-  - {name: blue bowl, type: bowl, size: [0.18, 0.07], colour: [40, 70, 200], on: table_t2, at: [10.3, 11.6]}
+  - {name: blue bowl, type: bowl, size: [0.18, 0.07], colour: [40, 70, 200], on: bench_1b, at: [8.12, 2.05]}
   - {name: basket, type: basket, size: [0.36, 0.26, 0.14], colour: [150, 110, 60], on: floor, at: [4.6, 12.9]}
 
 objects:
   - {name: orange, shape: sphere, size: [0.075], colour: orange, on: bench_2b, at: [8.62, 3.75]}
-  - {name: tangerine, shape: ellipsoid, size: [0.062, 0.062, 0.052], colour: tangerine, on: bench_3a, at: [5.6, 4.7]}
+  - {name: tangerine, shape: ellipsoid, size: [0.062, 0.062, 0.052], colour: tangerine, on: bench_2b, at: [8.42, 3.7]}
+  - {name: mandarin orange, shape: sphere, size: [0.07], colour: tangerine, on: bench_2b, at: [8.8, 3.5]}
   - {name: apple, shape: sphere, size: [0.075], colour: [170, 25, 35], on: bench_1a, at: [6.5, 2.4]}
   - {name: red pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: red, on: bench_3b, at: [7.92, 5.1]}
-  - {name: green pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: [30, 130, 40], on: bench_3b, at: [8.07, 5.1]}
-  - {name: yellow pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: yellow, on: bench_3b, at: [8.22, 5.1]}
+  - {name: green pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: [30, 130, 40], on: bench_3b, at: [8.22, 5.1]}
+  - {name: yellow pepper, shape: ellipsoid, size: [0.075, 0.075, 0.095], colour: yellow, on: bench_3b, at: [8.07, 5.1]}
   - {name: hot dog, shape: ellipsoid, size: [0.16, 0.045, 0.045], colour: [205, 125, 70], on: bench_2a, at: [5.8, 3.35], yaw: 90}
   - {name: hamburger, shape: cylinder, size: [0.08, 0.055], colour: [175, 105, 50], on: bench_2a, at: [6, 3.35]}
   - {name: blue mug, shape: cylinder, size: [0.08, 0.095], colour: blue, on: table_l, at: [2.11, 5.7]}
-  - {name: white mug, shape: cylinder, size: [0.08, 0.095], colour: white, on: table_l, at: [2.11, 5.9]}
+  - {name: white mug, shape: cylinder, size: [0.08, 0.095], colour: white, on: counter_top, at: [5.45, 13.49]}
   - {name: cup, shape: cylinder, size: [0.07, 0.09], colour: [225, 215, 195], on: counter_top, at: [5.2, 13.49]}
   - {name: soda can, shape: cylinder, size: [0.066, 0.122], colour: [200, 20, 25], on: cabinet_1, at: [6.2, 7.5], specular: true}
   - {name: bottle, shape: cylinder, size: [0.065, 0.22], colour: [60, 140, 200], on: counter_top, at: [6.5, 13.49], specular: true}
