@@ -41,7 +41,16 @@ class EventLog:
         self._wall_start = time.monotonic()
 
     def attach(self, tree: BuiltTree) -> None:
-        """Record the tree's structure and start observing its status changes."""
+        """Record the tree's structure and start observing its status changes (for use without a runner).
+
+        The runner calls :meth:`record_tree` and hands :meth:`on_status` the changes itself, so that a log
+        that raises cannot break a tick halfway.
+        """
+        self.record_tree(tree)
+        tree.context.observers.append(self.on_status)
+
+    def record_tree(self, tree: BuiltTree) -> None:
+        """Record the tree's structure: every node's path, name, type, category, parent and line."""
         nodes = []
         for node in tree.nodes:
             parent = node.parent.bt.path if isinstance(node.parent, BTNode) else None
@@ -57,9 +66,9 @@ class EventLog:
                 }
             )
         self.write({"event": "tree", "tree": tree.tree_id, "file": str(tree.library.path or ""), "nodes": nodes})
-        tree.context.observers.append(self._on_status)
 
-    def _on_status(self, node: BTNode, old: Status, new: Status) -> None:
+    def on_status(self, node: BTNode, old: Status, new: Status) -> None:
+        """Record one status change of a node, stamped with the current tick and robot time."""
         self.write(
             {
                 "event": "status",

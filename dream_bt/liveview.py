@@ -1,7 +1,8 @@
 """The live view of a running tree in the terminal: the tree with statuses and the current leaf's feedback.
 
 On a terminal the view is redrawn in place after every tick; when the output is not a terminal (a log file,
-CI), each status change is one plain line instead.
+CI), each status change is one plain line instead. The runner drives it (it is a
+:class:`~dream_bt.runner.RunView`); it does not import the runner, only the result it shows.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from dream_bt.registry import NodeRegistry
 
 if TYPE_CHECKING:
     from dream_bt.builder import BuiltTree
-    from dream_bt.runner import RunResult
+    from dream_bt.result import RunResult
 
 
 class LiveView:
@@ -41,26 +42,26 @@ class LiveView:
         self.registry = registry
         self.every = max(1, every)
         self._view: TreeView | None = None
-        self._attached = False
         self._clock: Clock | None = None
 
-    def _attach(self, tree: BuiltTree) -> None:
+    def start(self, tree: BuiltTree) -> None:
+        """Begin showing ``tree``, before its first tick."""
         self._view = TreeView(tree.library, self.registry, tree.tree_id, expand_subtrees=True)
         self._clock = tree.context.clock
-        if not self.interactive:
-            tree.context.observers.append(self._line)
-        self._attached = True
 
-    def _line(self, node: BTNode, old: Status, new: Status) -> None:
+    def on_status(self, node: BTNode, old: Status, new: Status) -> None:
+        """Without a terminal: one line per status change, with robot time and the feedback of a running leaf."""
+        if self.interactive:
+            return
         feedback = f"  -- {node.feedback_message}" if node.feedback_message and new == Status.RUNNING else ""
         now = self._clock.now() if self._clock is not None else 0.0
         change = f"{status_name(old)} -> {status_name(new)}"
         print(f"t={now:8.2f}s  {node.bt.path}: {change}{feedback}", file=self.stream)
 
     def update(self, tree: BuiltTree, robot_time: float, tick: int) -> None:
-        """Called after every tick."""
-        if not self._attached:
-            self._attach(tree)
+        """On a terminal: redraw the tree after a tick (every ``every`` ticks)."""
+        if self._view is None:
+            self.start(tree)
         if not self.interactive or tick % self.every:
             return
         assert self._view is not None
@@ -70,12 +71,7 @@ class LiveView:
         self.stream.write(f"\x1b[H\x1b[2Jdream-bt  tick {tick}  t={robot_time:.1f}s\n{text}\n")
         self.stream.flush()
 
-    def start(self, tree: BuiltTree) -> None:
-        """Begin observing before the first tick (plain-line mode needs to see the first changes)."""
-        if not self._attached:
-            self._attach(tree)
-
     def close(self, tree: BuiltTree, result: RunResult) -> None:
-        """The final state."""
+        """Draw the final state."""
         if self.interactive and self._view is not None:
             self.update(tree, result.robot_time_s, result.ticks)
