@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from dream_bt.userfile import UserFileError
+
 
 @dataclass(frozen=True)
 class SourceLocation:
@@ -18,10 +20,11 @@ class SourceLocation:
         return f"{where}:{self.line}" if self.line is not None else where
 
 
-class TreeFileError(ValueError):
+class TreeFileError(UserFileError):
     """A tree file (XML or YAML), palette or rule file that cannot be used as written.
 
-    ``str()`` is ``path:line: message``, the form every dream-bt command prints before exiting with status 2.
+    ``str()`` is ``path:line: message``, the form every dream-bt command prints before exiting with status 2
+    (it is the tree formats' :class:`~dream_bt.userfile.UserFileError`, with the location as one value).
 
     Args:
         message: what is wrong and what was expected, as one sentence or two.
@@ -29,9 +32,8 @@ class TreeFileError(ValueError):
     """
 
     def __init__(self, message: str, location: SourceLocation | None = None) -> None:
-        self.message = message
         self.location = location or SourceLocation()
-        super().__init__(f"{self.location}: {message}")
+        super().__init__(message, self.location.path, self.location.line)
 
 
 class TreeValidationError(ValueError):

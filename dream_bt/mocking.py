@@ -1,6 +1,7 @@
 """Substitution rules: replace nodes by scripted leaves before a tree is built (``--mock RULES``).
 
-A rule file is JSON or YAML, a list of rules (or ``{rules: [...]}``); the first rule that matches a node
+A rule file is YAML (or JSON), read as every file a user writes (:mod:`dream_bt.userfile`: line numbers,
+no anchors or aliases), a list of rules (or ``{rules: [...]}``); the first rule that matches a node
 replaces it::
 
     - {name: "pickup", with: ScriptedStatus, pattern: "FFS"}   # fails twice, then succeeds
@@ -17,8 +18,7 @@ from __future__ import annotations
 
 import copy
 import fnmatch
-import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,6 +28,7 @@ import yaml
 from dream_bt.errors import SourceLocation, TreeFileError
 from dream_bt.nodes.scripted_status import check_pattern
 from dream_bt.treemodel import POSTCONDITION_ATTRIBUTES, PRECONDITION_ATTRIBUTES, NodeSpec, TreeLibrary
+from dream_bt.userfile import UserFileError, load_yaml_file, node_line, node_value
 
 REPLACEMENTS = ("ScriptedStatus", "AlwaysSuccess", "AlwaysFailure")
 
@@ -53,69 +54,86 @@ class MockRule:
 
 
 def load_mock_rules(path: Path) -> list[MockRule]:
-    """Read a rule file (JSON or YAML).
+    """Read a rule file (YAML, or JSON, which is YAML's flow style) with :mod:`dream_bt.userfile`.
 
     Raises:
-        TreeFileError: the file is missing or malformed, at its line where known.
+        TreeFileError: the file is missing, hostile or malformed, or a rule is wrong, at the rule's line.
     """
-    if not path.is_file():
-        raise TreeFileError("no such mock rule file", SourceLocation(path, None))
-    text = path.read_text(encoding="utf-8")
     try:
-        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
-    except json.JSONDecodeError as exc:
-        raise TreeFileError(f"malformed JSON: {exc.msg}", SourceLocation(path, exc.lineno)) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise TreeFileError(
-            f"malformed YAML: {getattr(exc, 'problem', exc)}", SourceLocation(path, mark.line + 1 if mark else None)
-        ) from None
-    return parse_mock_rules(data, path)
+        root = load_yaml_file(path, "mock rule file")
+        data = None if root is None else node_value(root, path)
+    except UserFileError as exc:
+        raise TreeFileError(exc.message, SourceLocation(path, exc.line)) from None
+    return parse_mock_rules(data, path, _rule_lines(root))
 
 
-def parse_mock_rules(data: Any, path: Path | None = None) -> list[MockRule]:
-    """Rules from already-parsed data (a list of mappings, or ``{rules: [...]}``)."""
+def _rule_lines(root: yaml.Node | None) -> list[int]:
+    """The line of each rule: the items of the top list, or of the list under ``rules:``."""
+    if isinstance(root, yaml.MappingNode):
+        for key, value in root.value:
+            if isinstance(key, yaml.ScalarNode) and key.value == "rules":
+                root = value
+    if isinstance(root, yaml.SequenceNode):
+        return [node_line(item) for item in root.value]
+    return [node_line(root)] if root is not None else []
+
+
+def parse_mock_rules(data: Any, path: Path | None = None, lines: Sequence[int] = ()) -> list[MockRule]:
+    """Rules from already-parsed data (a list of mappings, or ``{rules: [...]}``).
+
+    Args:
+        data: the rules.
+        path: the file they came from, for the messages.
+        lines: the line of each rule in that file (the whole list's line for a list that is not one).
+
+    Raises:
+        TreeFileError: a rule that is not one, at its line where known.
+    """
     if isinstance(data, list) and all(isinstance(r, MockRule) for r in data):
         return list(data)
-    location = SourceLocation(path, None)
+
+    def at(index: int) -> SourceLocation:
+        return SourceLocation(path, lines[index] if index < len(lines) else (lines[0] if lines else None))
+
     if isinstance(data, Mapping) and "rules" in data:
         data = data["rules"]
     if not isinstance(data, list):
-        raise TreeFileError("mock rules must be a list of {name|type: GLOB, with: NODE, pattern: ...}", location)
+        raise TreeFileError("mock rules must be a list of {name|type: GLOB, with: NODE, pattern: ...}", at(0))
     rules: list[MockRule] = []
-    for index, item in enumerate(data, start=1):
-        where = f"rule {index}"
-        if not isinstance(item, Mapping):
-            raise TreeFileError(f"{where} must be a mapping", location)
-        unknown = set(item) - {"name", "type", "with", "pattern"}
-        if unknown:
-            raise TreeFileError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}", location)
-        if "name" not in item and "type" not in item:
-            raise TreeFileError(f"{where} needs a name or a type glob to match", location)
-        replacement = str(item.get("with", "ScriptedStatus"))
-        if replacement not in REPLACEMENTS:
-            raise TreeFileError(f"{where}: 'with' must be one of {', '.join(REPLACEMENTS)}", location)
-        pattern = item.get("pattern")
-        if replacement == "ScriptedStatus":
-            if pattern is None:
-                raise TreeFileError(f"{where}: ScriptedStatus needs a pattern of S, F and R", location)
-            try:
-                pattern = check_pattern(str(pattern))
-            except ValueError as exc:
-                raise TreeFileError(f"{where}: {exc}", location) from None
-        elif pattern is not None:
-            raise TreeFileError(f"{where}: only ScriptedStatus takes a pattern", location)
-        name = item.get("name")
-        node_type = item.get("type")
-        rules.append(
-            MockRule(
-                None if name is None else str(name),
-                None if node_type is None else str(node_type),
-                replacement,
-                pattern,
-            )
-        )
+    for index, item in enumerate(data):
+        rules.append(_parse_rule(item, f"rule {index + 1}", at(index)))
     return rules
+
+
+def _parse_rule(item: Any, where: str, location: SourceLocation) -> MockRule:
+    if not isinstance(item, Mapping):
+        raise TreeFileError(f"{where} must be a mapping", location)
+    unknown = set(item) - {"name", "type", "with", "pattern"}
+    if unknown:
+        raise TreeFileError(f"{where}: unknown key(s) {', '.join(sorted(map(str, unknown)))}", location)
+    if "name" not in item and "type" not in item:
+        raise TreeFileError(f"{where} needs a name or a type glob to match", location)
+    replacement = str(item.get("with", "ScriptedStatus"))
+    if replacement not in REPLACEMENTS:
+        raise TreeFileError(f"{where}: 'with' must be one of {', '.join(REPLACEMENTS)}", location)
+    pattern = item.get("pattern")
+    if replacement == "ScriptedStatus":
+        if pattern is None:
+            raise TreeFileError(f"{where}: ScriptedStatus needs a pattern of S, F and R", location)
+        try:
+            pattern = check_pattern(str(pattern))
+        except ValueError as exc:
+            raise TreeFileError(f"{where}: {exc}", location) from None
+    elif pattern is not None:
+        raise TreeFileError(f"{where}: only ScriptedStatus takes a pattern", location)
+    name = item.get("name")
+    node_type = item.get("type")
+    return MockRule(
+        None if name is None else str(name),
+        None if node_type is None else str(node_type),
+        replacement,
+        pattern,
+    )
 
 
 def apply_mock_rules(library: TreeLibrary, rules: list[MockRule]) -> TreeLibrary:

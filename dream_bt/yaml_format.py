@@ -21,8 +21,8 @@ Schema (documented with examples in ``docs/tree-format.md``)::
           target: {direction: input, type: Target, default: ..., description: ...}
 
 Every attribute value is a string in the model (YAML numbers and booleans are converted the way
-BehaviorTree.CPP writes them). Anchors and aliases are refused (they can expand without bound), and so is
-nesting deeper than 256 levels.
+BehaviorTree.CPP writes them). The text is read by :mod:`dream_bt.userfile`, as every file a user writes:
+anchors and aliases are refused (they can expand without bound), and so is nesting deeper than 256 levels.
 """
 
 from __future__ import annotations
@@ -34,42 +34,9 @@ import yaml
 
 from dream_bt.errors import SourceLocation, TreeFileError
 from dream_bt.treemodel import CATEGORIES, IncludeSpec, NodeModel, NodeSpec, PortModel, TreeDocument, TreeSpec
+from dream_bt.userfile import UserFileError, compose_yaml
 
-MAX_FILE_BYTES = 16 * 1024 * 1024
-MAX_DEPTH = 256
-MAX_SCALAR_CHARS = 65536
 _TOP_KEYS = ("BTCPP_format", "main_tree_to_execute", "include", "trees", "nodes_model")
-
-
-def prescan_yaml(text: str, path: Path | None) -> None:
-    """Refuse hostile YAML from the event stream alone, before anything is built from it."""
-    depth = 0
-    try:
-        for event in yaml.parse(text, Loader=yaml.SafeLoader):
-            line = event.start_mark.line + 1 if event.start_mark else None
-            if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
-                raise TreeFileError(
-                    "YAML anchors and aliases are not allowed in tree files", SourceLocation(path, line)
-                )
-            if isinstance(event, yaml.CollectionStartEvent):
-                depth += 1
-                if depth > MAX_DEPTH:
-                    raise TreeFileError(
-                        f"nested more than {MAX_DEPTH} levels deep; a behavior tree is never this deep",
-                        SourceLocation(path, line),
-                    )
-            elif isinstance(event, yaml.CollectionEndEvent):
-                depth -= 1
-            elif isinstance(event, yaml.ScalarEvent) and len(event.value) > MAX_SCALAR_CHARS:
-                raise TreeFileError(
-                    f"a value of {len(event.value)} characters; the limit is {MAX_SCALAR_CHARS}",
-                    SourceLocation(path, line),
-                )
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise TreeFileError(f"malformed YAML: {problem}", SourceLocation(path, line)) from None
 
 
 def read_yaml(text: str, path: Path | None = None) -> TreeDocument:
@@ -78,10 +45,10 @@ def read_yaml(text: str, path: Path | None = None) -> TreeDocument:
     Raises:
         TreeFileError: malformed or hostile YAML, or a structure that is not the documented schema.
     """
-    if len(text) > MAX_FILE_BYTES:
-        raise TreeFileError(f"the file is larger than {MAX_FILE_BYTES} bytes", SourceLocation(path, None))
-    prescan_yaml(text, path)
-    node = yaml.compose(text, Loader=yaml.SafeLoader)
+    try:
+        node = compose_yaml(text, path)
+    except UserFileError as exc:  # hostile or malformed: the same message, as a tree file's error
+        raise TreeFileError(exc.message, SourceLocation(path, exc.line)) from None
     reader = _Reader(path)
     if node is None:
         raise TreeFileError("the file is empty; expected a mapping with 'trees'", SourceLocation(path, 1))

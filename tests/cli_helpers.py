@@ -16,9 +16,9 @@ def cli_env() -> dict[str, str]:
 
 
 def run_cli(*args: str, cwd: Path | None = None, timeout: float = 120) -> subprocess.CompletedProcess[str]:
-    """Run `python -m dream_bt.cli ARGS` and return its exit status and output."""
+    """Run `python -m dream_bt.app ARGS` (the `dream-bt` command) and return its exit status and output."""
     return subprocess.run(
-        [sys.executable, "-m", "dream_bt.cli", *args],
+        [sys.executable, "-m", "dream_bt.app", *args],
         capture_output=True,
         text=True,
         cwd=cwd,

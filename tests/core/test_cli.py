@@ -10,7 +10,7 @@ import pytest
 from cli_helpers import run_cli, write_skill_rules  # type: ignore[import-not-found]
 from tests_core_helpers import COMPANIONS, PALETTE  # type: ignore[import-not-found]
 
-from dream_bt.cli import main
+from dream_bt.app.cli import main
 
 
 def test_validate_ok_and_exit_0(repo_root: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -144,6 +144,22 @@ def test_run_without_skills_says_what_is_missing(tmp_path: Path) -> None:
     assert "README: Status" in result.stderr and "Traceback" not in result.stderr
 
 
+def test_a_script_error_gives_the_same_status_under_tick_and_run(tmp_path: Path) -> None:
+    tree = tmp_path / "t.xml"
+    tree.write_text(
+        '<root BTCPP_format="4"><BehaviorTree ID="T">\n<Sequence><ScriptedStatus name="s" pattern="RS"\n'
+        '_onSuccess="y := nope + 1"/></Sequence></BehaviorTree></root>'
+    )
+    ticked = run_cli("tick", str(tree))
+    run_dir = tmp_path / "run"
+    ran = run_cli("run", "put the orange into the green bowl", "--tree", str(tree), "--backend", "none",
+                  "--quiet", "--run-dir", str(run_dir))  # fmt: skip
+    assert ticked.returncode == ran.returncode == 2, (ticked.stderr, ran.stderr)
+    saved = json.loads((run_dir / "result.json").read_text())
+    assert (saved["status"], saved["cause"], saved["failed_node"]) == ("ERROR", "tree", "T/Sequence/s")
+    assert "_onSuccess script 'y := nope + 1' failed" in ran.stderr and "Traceback" not in ran.stderr
+
+
 def test_run_rejects_an_instruction_it_cannot_parse() -> None:
     result = run_cli("run", "sing a song")
     assert result.returncode == 2
@@ -173,13 +189,13 @@ def test_room_commands_are_listed() -> None:
 
 def test_tick_without_mocks_on_unimplemented_leaves_says_to_script_them(repo_root: Path) -> None:
     result = run_cli("tick", str(repo_root / "trees/pick_and_place.xml"))
-    assert result.returncode == 2
+    assert result.returncode == 1  # cannot run here: the same status as `dream-bt run` (ExitStatus.FAILURE)
     assert "have no behaviour here (Explore, Localize, Navigate, Pickup, Place, Reacquire)" in result.stderr
     assert "--mock RULES" in result.stderr and "Traceback" not in result.stderr
 
 
 def test_an_internal_error_is_one_paragraph_unless_debugging(monkeypatch: pytest.MonkeyPatch) -> None:
-    import dream_bt.cli as cli
+    import dream_bt.app.cli as cli
 
     def broken(args: object) -> int:
         raise RuntimeError("boom")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from dream_bt.config import ConfigError, DreamConfig, dump_config, load_config
+from dream_bt.app.config import ConfigError, DreamConfig, dump_config, load_config
 
 
 def test_defaults_are_the_papers() -> None:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from dream_bt.cli import main
+from dream_bt.app.cli import main
 
 ALPHABET = '<>/="{}&;\n \t@_-:aZ0'
 
@@ -39,7 +39,9 @@ def test_mangled_trees_get_a_file_error_or_work(repo_root: Path, tmp_path: Path,
             err = io.StringIO()
             with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
                 code = main(command)
-            assert code in (0, 2), (command, err.getvalue())
+            assert code in (0, 1, 2), (command, err.getvalue())
+            if code == 1:  # only a tree that cannot run here (unimplemented leaves), as documented
+                assert "have no behaviour here" in err.getvalue(), err.getvalue()
             if code == 2:
                 first = err.getvalue().splitlines()[0]
                 assert first.startswith((str(path), "dream-bt tick:")), first

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from dream_bt.instruction import InstructionError, parse_instruction
+from dream_bt.app.instruction import InstructionError, parse_instruction
 
 
 @pytest.mark.parametrize(

@@ -140,7 +140,7 @@ def test_ctrl_c_on_the_cli_exits_130_with_the_log_flushed(tmp_path: Path, repo_r
         [
             sys.executable,
             "-m",
-            "dream_bt.cli",
+            "dream_bt.app",
             "run",
             "put the orange into the green bowl",
             "--mock",

@@ -10,6 +10,11 @@ The file is YAML with one section per part; every key is optional and every unkn
     manipulation: {pregrasp_offset: 0.25, gripper_step: 0.005, ...}    # skills.config.ManipulationConfig
 
 ``dream-bt config`` prints every value with its default; ``dream-bt config --check FILE`` validates a file.
+The file is read by :mod:`dream_bt.userfile`, as every file a user writes (line numbers, no anchors).
+
+Gathering every room's section is the composition root's job, so this module lives in ``dream_bt.app``. Its
+imports are the rooms' configuration modules only, which import no model library: importing it, or running
+``dream-bt config``, does not load torch (tests/core/test_config.py checks it).
 """
 
 from __future__ import annotations
@@ -23,8 +28,7 @@ from typing import Any
 
 import yaml
 
-from dream_bt.errors import SourceLocation, TreeFileError
-from dream_bt.yaml_format import prescan_yaml
+from dream_bt.userfile import UserFileError, load_yaml_file, node_line, node_value
 from memory.config import MemoryConfig
 from memory.localizer.config import LocalizerConfig
 from skills.config import ManipulationConfig, NavigationConfig
@@ -70,7 +74,7 @@ def _plain(value: Any) -> Any:
     return value
 
 
-class ConfigError(TreeFileError):
+class ConfigError(UserFileError):
     """A configuration file that cannot be used: ``path:line: message``."""
 
 
@@ -82,42 +86,29 @@ def load_config(path: Path | None) -> DreamConfig:
     """
     if path is None:
         return DreamConfig()
-    if not path.is_file():
-        raise ConfigError("no such configuration file", SourceLocation(path, None))
-    text = path.read_text(encoding="utf-8")
     try:
-        prescan_yaml(text, path)
-    except TreeFileError as exc:
-        raise ConfigError(exc.message, exc.location) from None
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise ConfigError(
-            f"malformed YAML: {getattr(exc, 'problem', exc)}", SourceLocation(path, mark.line + 1 if mark else None)
-        ) from None
+        root = load_yaml_file(path, "configuration file")
+    except UserFileError as exc:
+        raise ConfigError(exc.message, path, exc.line) from None
     if root is None:
         return DreamConfig()
     if not isinstance(root, yaml.MappingNode):
-        raise ConfigError("a configuration file is a mapping of sections", _loc(path, root))
+        raise ConfigError("a configuration file is a mapping of sections", path, node_line(root))
     sections = {f.name: f for f in dataclasses.fields(DreamConfig)}
     chosen: dict[str, Any] = {}
     for key_node, value_node in root.value:
         name = str(key_node.value)
         if name not in sections:
-            raise ConfigError(f"unknown section '{name}'; expected one of {', '.join(sections)}", _loc(path, key_node))
+            expected = ", ".join(sections)
+            raise ConfigError(f"unknown section '{name}'; expected one of {expected}", path, node_line(key_node))
         default = getattr(DreamConfig(), name)
         chosen[name] = _section(path, name, default, value_node)
     return DreamConfig(**chosen)
 
 
-def _loc(path: Path, node: yaml.Node) -> SourceLocation:
-    return SourceLocation(path, node.start_mark.line + 1)
-
-
 def _section(path: Path, name: str, default: Any, node: yaml.Node) -> Any:
     if not isinstance(node, yaml.MappingNode):
-        raise ConfigError(f"section '{name}' must be a mapping of settings", _loc(path, node))
+        raise ConfigError(f"section '{name}' must be a mapping of settings", path, node_line(node))
     hints = typing.get_type_hints(type(default))
     fields = {f.name for f in dataclasses.fields(default)}
     changes: dict[str, Any] = {}
@@ -125,16 +116,17 @@ def _section(path: Path, name: str, default: Any, node: yaml.Node) -> Any:
         key = str(key_node.value)
         if key not in fields:
             close = ", ".join(sorted(fields))
-            raise ConfigError(f"'{key}' is not a setting of {name} (its settings: {close})", _loc(path, key_node))
-        value = yaml.safe_load(yaml.serialize(value_node))
+            raise ConfigError(f"'{key}' is not a setting of {name} (its settings: {close})", path, node_line(key_node))
         try:
+            value = node_value(value_node, path)
             changes[key] = _coerce(value, hints[key])
         except (TypeError, ValueError) as exc:
-            raise ConfigError(f"{name}.{key}: {exc}", _loc(path, value_node)) from None
+            message = exc.message if isinstance(exc, UserFileError) else str(exc)
+            raise ConfigError(f"{name}.{key}: {message}", path, node_line(value_node)) from None
     try:
         return dataclasses.replace(default, **changes)
     except ValueError as exc:
-        raise ConfigError(f"section '{name}': {exc}", _loc(path, node)) from None
+        raise ConfigError(f"section '{name}': {exc}", path, node_line(node)) from None
 
 
 def _coerce(value: Any, hint: Any) -> Any:

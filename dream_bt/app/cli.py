@@ -1,8 +1,11 @@
 """``dream-bt``: the command line.
 
-Commands: ``run`` (the main job), ``validate``, ``show``, ``convert``, ``nodes``, ``tick`` (test a tree
-without a robot), ``scene`` (the simulator's scenes), ``replay`` (memory log-and-replay) and ``bench``.
-Bad input prints ``file:line: message`` and exits 2; a task that fails exits 1; Ctrl-C exits 130.
+Commands: ``run`` (the main job, in :mod:`dream_bt.app.run`), ``validate``, ``show``, ``convert``, ``nodes``,
+``tick`` (test a tree without a robot), ``config``, and the commands the rooms provide: ``scene`` (the
+simulator's scenes), ``replay`` (memory log-and-replay) and ``bench``. Each command imports what it needs
+when it runs, so that ``dream-bt validate`` stays fast. The exit statuses are
+:class:`dream_bt.exit_status.ExitStatus`, the same for every command: bad input prints
+``path:line: message`` and exits 2, a task that fails or cannot run here exits 1, Ctrl-C exits 130.
 """
 
 from __future__ import annotations
@@ -11,43 +14,17 @@ import argparse
 import importlib
 import json
 import os
-import re
 import sys
-import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from dream_bt import __version__
-from dream_bt.errors import (
-    MissingImplementationError,
-    TreeFileError,
-    TreeRuntimeError,
-    TreeValidationError,
-)
-from dream_bt.paths import default_tree_path
-
-EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
-
-
-def _fail(message: str, code: int = EXIT_BAD_INPUT) -> int:
-    print(message, file=sys.stderr)
-    return code
-
-
-def _load(path: Path, palettes: list[Path] | None, extra: list[Path] | None = None) -> Any:
-    from dream_bt.loader import load_library
-
-    library = load_library(path, palettes, extra)
-    for warning in library.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
-    return library
-
-
-def _registry_for(library: Any) -> Any:
-    from dream_bt.registry import default_registry
-
-    return default_registry().with_placeholders(library.models.values(), origin="the file's TreeNodesModel")
+from dream_bt.app.common import CommandError, load_tree, registry_for
+from dream_bt.app.paths import default_tree_path
+from dream_bt.errors import MissingImplementationError, TreeFileError, TreeRuntimeError, TreeValidationError
+from dream_bt.exit_status import ExitStatus
+from dream_bt.userfile import UserFileError
 
 
 # ----------------------------------------------------------------------------------------------- validate
@@ -58,8 +35,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
     failed = False
     for path in args.trees:
         try:
-            library = _load(path, args.nodes, args.with_trees)
-            errors = validate_library(library, _registry_for(library))
+            library = load_tree(path, args.nodes, args.with_trees)
+            errors = validate_library(library, registry_for(library))
         except TreeFileError as exc:
             errors = [exc]
             library = None
@@ -70,7 +47,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         elif library is not None:
             count = sum(len(t.root.walk()) for t in library.trees.values() if t.root is not None)
             print(f"{path}: OK ({len(library.trees)} trees, {count} nodes)")
-    return EXIT_BAD_INPUT if failed else EXIT_OK
+    return ExitStatus.BAD_INPUT if failed else ExitStatus.SUCCESS
 
 
 # ----------------------------------------------------------------------------------------------- show
@@ -79,8 +56,8 @@ def cmd_show(args: argparse.Namespace) -> int:
     from dream_bt.display import DisplayError, TreeView, combined_dot, render, top_level_views
     from dream_bt.validate import validate_library
 
-    library = _load(args.tree, args.nodes, args.with_trees)
-    registry = _registry_for(library)
+    library = load_tree(args.tree, args.nodes, args.with_trees)
+    registry = registry_for(library)
     errors = validate_library(library, registry)
     if errors:
         raise TreeValidationError(errors)
@@ -97,18 +74,18 @@ def cmd_show(args: argparse.Namespace) -> int:
             args.output.write_text(text + "\n", encoding="utf-8")
         else:
             print(text)
-        return EXIT_OK
+        return ExitStatus.SUCCESS
     if args.output is None:
         if fmt == "dot":
             print(graph.to_string())
-            return EXIT_OK
-        return _fail(f"dream-bt show: --format {fmt} writes a file; give it with -o FILE.{fmt}")
+            return ExitStatus.SUCCESS
+        raise CommandError(f"dream-bt show: --format {fmt} writes a file; give it with -o FILE.{fmt}")
     try:
         render(graph, args.output, fmt)
     except DisplayError as exc:
-        return _fail(f"dream-bt show: {exc}")
+        raise CommandError(f"dream-bt show: {exc}") from None
     print(f"wrote {args.output}")
-    return EXIT_OK
+    return ExitStatus.SUCCESS
 
 
 # ----------------------------------------------------------------------------------------------- convert
@@ -122,14 +99,14 @@ def cmd_convert(args: argparse.Namespace) -> int:
     elif suffix in YAML_SUFFIXES:
         fmt = "yaml"
     else:
-        return _fail(f"{args.output}: unknown output type '{suffix}'; expected .xml, .yaml or .yml")
+        raise CommandError(f"{args.output}: unknown output type '{suffix}'; expected .xml, .yaml or .yml")
     document = read_document(args.input)
     text = format_document(document, fmt)
     tmp = args.output.with_name(args.output.name + ".tmp")
     tmp.write_text(text, encoding="utf-8")
     tmp.replace(args.output)
     print(f"wrote {args.output}")
-    return EXIT_OK
+    return ExitStatus.SUCCESS
 
 
 # ----------------------------------------------------------------------------------------------- nodes
@@ -140,7 +117,7 @@ def cmd_nodes(args: argparse.Namespace) -> int:
     registry = default_registry()
     if args.format == "xml":
         sys.stdout.write(registry.palette_xml(include_builtin=not args.no_builtin))
-        return EXIT_OK
+        return ExitStatus.SUCCESS
     for node_type in sorted(registry, key=lambda t: (t.category, t.id)):
         if args.no_builtin and node_type.origin == "builtin":
             continue
@@ -150,7 +127,7 @@ def cmd_nodes(args: argparse.Namespace) -> int:
         )
         state = "" if node_type.implemented else "  [declared: " + node_type.unavailable + "]"
         print(f"{node_type.category:<9} {node_type.id:<24} {ports}{state}")
-    return EXIT_OK
+    return ExitStatus.SUCCESS
 
 
 # ----------------------------------------------------------------------------------------------- tick
@@ -160,7 +137,7 @@ def cmd_tick(args: argparse.Namespace) -> int:
     from dream_bt.testing import tick_trace
 
     if args.ticks < 1:
-        return _fail(f"dream-bt tick: --ticks must be at least 1, not {args.ticks}")
+        raise CommandError(f"dream-bt tick: --ticks must be at least 1, not {args.ticks}")
     rules = load_mock_rules(args.mock) if args.mock else None
     try:
         records = tick_trace(
@@ -171,16 +148,17 @@ def cmd_tick(args: argparse.Namespace) -> int:
             period_ms=args.period_ms,
             palettes=args.nodes,
         )
-    except MissingImplementationError as exc:
+    except MissingImplementationError as exc:  # the same status as under `dream-bt run`
         ids = ", ".join(exc.node_ids)
-        return _fail(
+        raise CommandError(
             f"dream-bt tick: {args.tree} uses nodes that have no behaviour here ({ids}); replace them with "
-            "scripted leaves: --mock RULES (README: Testing trees without a robot)"
-        )
+            "scripted leaves: --mock RULES (README: Testing trees without a robot)",
+            ExitStatus.FAILURE,
+        ) from None
     if args.json:
         for record in records:
             print(record.to_json())
-        return EXIT_OK
+        return ExitStatus.SUCCESS
     for record in records:
         print(f"tick {record.tick}: root {record.root}")
         active = {name: status for name, status in record.statuses.items() if status != "IDLE"}
@@ -189,139 +167,27 @@ def cmd_tick(args: argparse.Namespace) -> int:
         if record.blackboard:
             entries = ", ".join(f"{k}={json.dumps(v)}" for k, v in record.blackboard.items())
             print(f"    blackboard: {entries}")
-    return EXIT_OK
+    return ExitStatus.SUCCESS
 
 
 # ----------------------------------------------------------------------------------------------- run
 def cmd_run(args: argparse.Namespace) -> int:
-    """The main job: instruction -> task -> tree -> ticks, in the simulator by default."""
-    from dream_bt.builder import build_tree
-    from dream_bt.config import load_config
-    from dream_bt.eventlog import EventLog
-    from dream_bt.instruction import InstructionError, parse_instruction
-    from dream_bt.liveview import LiveView
-    from dream_bt.mocking import apply_mock_rules, load_mock_rules
-    from dream_bt.nodes.base import TreeContext
-    from dream_bt.runner import Runner, default_clock, print_result, write_result
+    """The main job (:func:`dream_bt.app.run.cmd_run`), imported when it runs."""
+    from dream_bt.app.run import cmd_run as run
 
-    try:
-        task = parse_instruction(args.instruction)
-    except InstructionError as exc:
-        return _fail(f"dream-bt run: {exc}")
-    config = load_config(args.config)
-    rate = args.rate if args.rate is not None else config.runner.rate_hz
-    max_time = args.max_time if args.max_time is not None else config.runner.max_time_s
-    if rate <= 0:
-        return _fail(f"dream-bt run: the tick rate must be positive, not {rate} Hz")
-    library = _load(args.tree, args.nodes)
-    registry = _registry_for(library)
-    if args.mock:
-        library = apply_mock_rules(library, load_mock_rules(args.mock))
-    if args.backend == "ros2":
-        return _fail(
-            "dream-bt run: the ROS 2 backend is not in this version; it comes with the ROS 2 drivers "
-            "(README: Status). Use --backend sim, or --backend none to run without a robot.",
-            EXIT_FAILURE,
-        )
-    simulated = args.backend in ("sim", "none")
-    context = TreeContext(clock=default_clock(simulated))
-    try:
-        tree = build_tree(library, registry, args.tree_id, context=context)
-    except MissingImplementationError as exc:
-        return _fail(_missing_message(exc, args), EXIT_FAILURE)
-    run_dir = args.run_dir or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}-{_slug(task.pick)}"
-    run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "task.json").write_text(
-        json.dumps(
-            {
-                "instruction": task.instruction,
-                "pick": task.pick,
-                "place": task.place,
-                "relation": task.relation,
-                "tree": str(args.tree),
-                "backend": args.backend,
-            },
-            indent=2,
-        )
-        + "\n",
-        encoding="utf-8",
-    )
-    _draw_quietly(library, registry, run_dir / "tree.svg")
-    from dream_bt.blackboard import ScopeEnvironment
-
-    env = ScopeEnvironment(tree.scope)
-    for key, value in task.blackboard().items():
-        env.set(key, value)
-    session = None
-    if args.backend == "sim":
-        from skills.session import SimSession
-
-        try:
-            session = SimSession.start(args.scene, args.seed, config.memory, config.localizer, config)
-        except ValueError as exc:  # a malformed scene file (path:line: ...), a start pose in furniture
-            tree.dispose()
-            return _fail(str(exc))
-        tree.setup(**session.resources())
-    log = EventLog(run_dir / "events.jsonl")
-    live = None if args.quiet else LiveView(registry)
-    runner = Runner(
-        tree,
-        rate_hz=rate,
-        max_time_s=max_time,
-        event_log=log,
-        live=live,
-        realtime=args.realtime,
-        step=session.step if session is not None else None,
-        on_stop=session.stop if session is not None else None,
-    )
-    print(
-        f"dream-bt: {task.pick!r} -> {task.place!r}; tree {tree.tree_id} from {args.tree}; logs in {run_dir}",
-        file=sys.stderr,
-    )
-    result = runner.run()
-    if session is not None:
-        result.extra["simulator"] = session.summary()
-        session.save_map(run_dir / "map.png")
-    write_result(result, run_dir)
-    print_result(result)
-    tree.dispose()
-    return result.exit_code
-
-
-def _missing_message(exc: MissingImplementationError, args: argparse.Namespace) -> str:
-    ids = ", ".join(exc.node_ids)
-    return (
-        f"dream-bt run: the tree {args.tree} validates, but its skill leaves ({ids}) have no behaviour in this "
-        "version: they come with the hybrid localizer and the navigation and manipulation skills (README: "
-        "Status). Until then, exercise the tree's logic with scripted leaves: "
-        f'dream-bt tick {args.tree} --mock RULES, or dream-bt run "..." --mock RULES '
-        "(README: Testing trees without a robot)."
-    )
-
-
-def _draw_quietly(library: Any, registry: Any, output: Path) -> None:
-    from dream_bt.display import DisplayError, TreeView, render
-
-    try:
-        render(TreeView(library, registry).dot(), output, "svg")
-    except DisplayError as exc:
-        print(f"warning: no tree drawing in the run folder: {exc}", file=sys.stderr)
-
-
-def _slug(text: str) -> str:
-    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")[:40] or "task"
+    return run(args)
 
 
 # ----------------------------------------------------------------------------------------------- config
 def cmd_config(args: argparse.Namespace) -> int:
     """Print the configuration (the defaults, or a file's values over them)."""
-    from dream_bt.config import dump_config, load_config
+    from dream_bt.app.config import dump_config, load_config
 
     config = load_config(args.check)
     if args.check is not None:
         print(f"{args.check}: OK", file=sys.stderr)
     sys.stdout.write(dump_config(config))
-    return EXIT_OK
+    return ExitStatus.SUCCESS
 
 
 # ----------------------------------------------------------------------------------------------- rooms
@@ -336,7 +202,7 @@ def _delegate(module: str, adder: str, runner: str, what: str) -> tuple[Callable
 
     def run(args: argparse.Namespace) -> int:
         if getattr(args, "_unavailable", None):
-            return _fail(f"dream-bt: {args._unavailable}", EXIT_FAILURE)
+            raise CommandError(f"dream-bt: {args._unavailable}", ExitStatus.FAILURE)
         return int(getattr(importlib.import_module(module), runner)(args))
 
     return add, run
@@ -484,28 +350,31 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run one command; return its exit status."""
+    """Run one command; return its exit status (:class:`~dream_bt.exit_status.ExitStatus`)."""
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     arguments = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser(arguments)
     args = parser.parse_args(arguments)
     try:
         return int(args.func(args))
+    except CommandError as exc:
+        print(exc, file=sys.stderr)
+        return exc.status
     except TreeValidationError as exc:
         for error in exc.errors:
             print(error, file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except (TreeFileError, TreeRuntimeError) as exc:
+        return ExitStatus.BAD_INPUT
+    except (UserFileError, TreeRuntimeError) as exc:  # a file a user wrote; a script or port of a tree
         print(exc, file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return ExitStatus.BAD_INPUT
     except MissingImplementationError as exc:
         print(f"dream-bt: {exc}", file=sys.stderr)
-        return EXIT_FAILURE
+        return ExitStatus.FAILURE
     except KeyboardInterrupt:
         print("dream-bt: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return ExitStatus.INTERRUPTED
     except BrokenPipeError:
-        return EXIT_OK
+        return ExitStatus.SUCCESS
     except Exception as exc:  # a bug, not bad input: one paragraph, and the traceback on request
         if os.environ.get("DREAM_BT_DEBUG"):
             raise
@@ -514,7 +383,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "with the command that caused it (DREAM_BT_DEBUG=1 shows the traceback)",
             file=sys.stderr,
         )
-        return EXIT_FAILURE
+        return ExitStatus.FAILURE
 
 
 if __name__ == "__main__":

@@ -1,0 +1,198 @@
+"""``dream-bt run``: instruction -> task -> tree -> ticks, in the simulator by default.
+
+Each step is its own function: read the task and the settings, load and build the tree, prepare the run
+folder, start the backend's session, run, and keep what the session leaves. The runner owns the one stop
+path (``dream_bt.runner``); what runs before it (a session started, a leaf's ``setup`` that raises) stops
+the session itself.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from dream_bt.app.common import CommandError, load_tree, registry_for
+from dream_bt.app.config import DreamConfig, load_config
+from dream_bt.app.instruction import InstructionError, Task, parse_instruction
+from dream_bt.blackboard import ScopeEnvironment
+from dream_bt.builder import BuiltTree, build_tree
+from dream_bt.errors import MissingImplementationError
+from dream_bt.eventlog import EventLog
+from dream_bt.exit_status import ExitStatus
+from dream_bt.liveview import LiveView
+from dream_bt.mocking import apply_mock_rules, load_mock_rules
+from dream_bt.nodes.base import TreeContext
+from dream_bt.registry import NodeRegistry
+from dream_bt.runner import Runner, default_clock, print_result
+from dream_bt.treemodel import TreeLibrary
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """What the command line and the configuration decide together."""
+
+    task: Task
+    config: DreamConfig
+    rate_hz: float
+    max_time_s: float
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """The main job: run a task's tree on the chosen backend; the exit status is the result's."""
+    settings = read_settings(args)
+    library, registry = load_task_tree(args)
+    tree = build_task_tree(args, library, registry)
+    run_dir = prepare_run_folder(args, settings.task, library, registry)
+    environment = ScopeEnvironment(tree.scope)
+    for key, value in settings.task.blackboard().items():
+        environment.set(key, value)
+    session = start_session(args, settings.config, tree)
+    runner = Runner(
+        tree,
+        rate_hz=settings.rate_hz,
+        max_time_s=settings.max_time_s,
+        event_log=EventLog(run_dir / "events.jsonl"),
+        live=None if args.quiet else LiveView(registry),
+        realtime=args.realtime,
+        step=session.step if session is not None else None,
+        on_stop=session.stop if session is not None else None,
+        result_dir=run_dir,
+        extras={"simulator": session.summary} if session is not None else None,
+    )
+    task = settings.task
+    print(
+        f"dream-bt: {task.pick!r} -> {task.place!r}; tree {tree.tree_id} from {args.tree}; logs in {run_dir}",
+        file=sys.stderr,
+    )
+    result = runner.run()
+    if session is not None:
+        _save_map(session, run_dir / "map.png")
+    print_result(result)
+    tree.dispose()
+    return result.exit_code
+
+
+def read_settings(args: argparse.Namespace) -> RunSettings:
+    """The task from the instruction, and the rate and time limit from the options over the configuration.
+
+    Raises:
+        CommandError: an instruction that is not a pick-and-place one, a rate that is not positive.
+        ConfigError: a configuration file that cannot be used.
+    """
+    try:
+        task = parse_instruction(args.instruction)
+    except InstructionError as exc:
+        raise CommandError(f"dream-bt run: {exc}") from None
+    config = load_config(args.config)
+    rate = args.rate if args.rate is not None else config.runner.rate_hz
+    max_time = args.max_time if args.max_time is not None else config.runner.max_time_s
+    if rate <= 0:
+        raise CommandError(f"dream-bt run: the tick rate must be positive, not {rate} Hz")
+    if args.backend == "ros2":
+        raise CommandError(
+            "dream-bt run: the ROS 2 backend is not in this version; it comes with the ROS 2 drivers "
+            "(README: Status). Use --backend sim, or --backend none to run without a robot.",
+            ExitStatus.FAILURE,
+        )
+    return RunSettings(task, config, rate, max_time)
+
+
+def load_task_tree(args: argparse.Namespace) -> tuple[TreeLibrary, NodeRegistry]:
+    """The tree file with its palettes, and the mock rules applied (``--mock``)."""
+    library = load_tree(args.tree, args.nodes)
+    registry = registry_for(library)
+    if args.mock:
+        library = apply_mock_rules(library, load_mock_rules(args.mock))
+    return library, registry
+
+
+def build_task_tree(args: argparse.Namespace, library: TreeLibrary, registry: NodeRegistry) -> BuiltTree:
+    """Build the tree on the backend's clock.
+
+    Raises:
+        CommandError: the tree uses leaves that have no behaviour in this installation (exit status 1, as
+            under ``dream-bt tick``).
+    """
+    context = TreeContext(clock=default_clock(args.backend in ("sim", "none")))
+    try:
+        return build_tree(library, registry, args.tree_id, context=context)
+    except MissingImplementationError as exc:
+        ids = ", ".join(exc.node_ids)
+        raise CommandError(
+            f"dream-bt run: the tree {args.tree} validates, but its skill leaves ({ids}) have no behaviour in "
+            "this version: they come with the hybrid localizer and the navigation and manipulation skills "
+            "(README: Status). Until then, exercise the tree's logic with scripted leaves: "
+            f'dream-bt tick {args.tree} --mock RULES, or dream-bt run "..." --mock RULES '
+            "(README: Testing trees without a robot).",
+            ExitStatus.FAILURE,
+        ) from None
+
+
+def prepare_run_folder(args: argparse.Namespace, task: Task, library: TreeLibrary, registry: NodeRegistry) -> Path:
+    """Make the run folder with ``task.json`` and ``tree.svg``."""
+    run_dir: Path = args.run_dir or Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}-{_slug(task.pick)}"
+    run_dir.mkdir(parents=True, exist_ok=True)
+    record = {
+        "instruction": task.instruction,
+        "pick": task.pick,
+        "place": task.place,
+        "relation": task.relation,
+        "tree": str(args.tree),
+        "backend": args.backend,
+    }
+    (run_dir / "task.json").write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+    _draw_quietly(library, registry, run_dir / "tree.svg")
+    return run_dir
+
+
+def start_session(args: argparse.Namespace, config: DreamConfig, tree: BuiltTree) -> Any:
+    """The backend's session (the simulator for ``--backend sim``), its resources handed to the leaves.
+
+    Returns:
+        The session, or ``None`` without a robot (``--backend none``).
+
+    Raises:
+        CommandError: a scene file that cannot be used (bad input).
+    """
+    if args.backend != "sim":
+        return None
+    from skills.session import SimSession  # the simulator and the models load only when a run needs them
+
+    try:
+        session = SimSession.start(args.scene, args.seed, config.memory, config.localizer, config)
+    except ValueError as exc:  # a malformed scene file (path:line: ...), a start pose in furniture
+        tree.dispose()
+        raise CommandError(str(exc)) from None
+    try:
+        tree.setup(**session.resources())
+    except BaseException:
+        session.stop("a leaf's setup failed")  # the session is up: leave its devices stopped
+        tree.dispose()
+        raise
+    return session
+
+
+def _save_map(session: Any, path: Path) -> None:
+    try:
+        session.save_map(path)
+    except Exception as exc:  # the result is already written; a missing picture is only a warning
+        print(f"warning: no map in the run folder: {type(exc).__name__}: {exc}", file=sys.stderr)
+
+
+def _draw_quietly(library: TreeLibrary, registry: NodeRegistry, output: Path) -> None:
+    from dream_bt.display import DisplayError, TreeView, render
+
+    try:
+        render(TreeView(library, registry).dot(), output, "svg")
+    except DisplayError as exc:
+        print(f"warning: no tree drawing in the run folder: {exc}", file=sys.stderr)
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")[:40] or "task"
