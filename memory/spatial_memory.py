@@ -11,8 +11,7 @@ keyframe, and a pose-graph update goes through RMP (`apply_pose_graph_update`).
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
-from concurrent.futures import Future, ThreadPoolExecutor
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from memory.features import FeatureMap, patch_index
 from memory.geometry import backproject, check_intrinsics, orthonormalize_pose
 from memory.maps2d import GridMaps, Maps2D
 from memory.observations import Observation, ObservationStore, encode_color, encode_depth_mm
+from memory.reintegration import Reintegrator
 from memory.removals import RemovalLog
 from memory.rmp import RmpBranch, RmpDecision, decide
 from memory.snapshot import SnapshotParts, load_snapshot, save_snapshot
@@ -114,6 +114,7 @@ class SpatialMemory:
         self.observations = ObservationStore(self.config)
         self._maps = Maps2D(self.config)
         self.removals = RemovalLog()
+        self._reintegrator = Reintegrator(self.config, self.voxels, self.observations, self.removals, self._aggregate)
         self._next_id = 0
         self._last_keyframe: int | None = None
         self.last_time = 0.0
@@ -238,17 +239,24 @@ class SpatialMemory:
         features: FeatureMap | np.ndarray | None,
         image_shape: tuple[int, int],
         patch_stride: int,
+        keep_points: Callable[[np.ndarray], np.ndarray] | None = None,
     ) -> FrameVoxels:
         """Back-project a depth image at `stride` and reduce it to voxels.
 
         `patch_stride` is the stride of the used pixels in the full image of `image_shape` that the feature patches
         tile (equal to `stride` for a full-size depth; the storage stride for a stored, already strided one).
+        `keep_points` maps the (N, 3) world points to a mask of those to use (None: all).
         """
         points, valid = backproject(depth, k, pose, stride, self.config.max_depth)
+        keep = keep_points(points) if keep_points is not None else None
+        if keep is not None:
+            points = points[keep]
         if features is None:
             return aggregate_frame(points, None, None, self.config.voxel_size)
         grid = features.features if isinstance(features, FeatureMap) else features
         pidx = patch_index(image_shape, grid.shape[:2], patch_stride).reshape(-1)[valid]
+        if keep is not None:
+            pidx = pidx[keep]
         flat = grid.reshape(-1, grid.shape[2])
         if not (flat.dtype == np.float32 and flat.flags["C_CONTIGUOUS"]):  # stored float16: convert in scratch space
             patch_feats = self.voxels.workspace.get("patches", flat.shape[0])
@@ -301,9 +309,19 @@ class SpatialMemory:
                 for o in self.observations
                 if o.depth_png is not None and (o.obs_id in moved or (not o.is_keyframe and o.reference in moved))
             ]
+        reset = decision.branch == RmpBranch.GLOBAL
         if targets:
-            self._rebuild(targets, reset=decision.branch == RmpBranch.GLOBAL)
-        elif decision.branch == RmpBranch.GLOBAL:
+            ids = {o.obs_id for o in targets}
+            first = min(ids)
+            # later observations that keep their pose re-run their removal on what the rebuild puts back
+            witnesses = [
+                o
+                for o in self.observations
+                if not reset and o.obs_id > first and o.obs_id not in ids and o.depth_png is not None
+            ]
+            poses_now = {o.obs_id: self._followed_pose(o) for o in targets}
+            self._reintegrator.rebuild(targets, {k: v for k, v in poses_now.items() if v is not None}, witnesses, reset)
+        elif reset:
             self.voxels.clear()
         n_inter = sum(1 for o in targets if not o.is_keyframe)
         return RmpReport(decision, len(targets), time.perf_counter() - start, n_inter, sorted(ignored))
@@ -317,97 +335,6 @@ class SpatialMemory:
             return None
         ref = self.observations.get(obs.reference)
         return ref.optimised_pose @ obs.relative if ref is not None else None
-
-    def _aggregate_stored(self, obs: Observation, pose: np.ndarray) -> FrameVoxels | None:
-        depth = obs.decode_depth_strided()
-        if depth is None:
-            return None
-        return self._aggregate(
-            depth, obs.strided_intrinsics(), pose, 1, obs.features, obs.image_shape, obs.depth_stride
-        )
-
-    def _prepare(
-        self, obs: Observation, pose: np.ndarray, buffer: np.ndarray | None = None
-    ) -> tuple[Observation, np.ndarray, FrameVoxels, np.ndarray] | None:
-        """Decode an observation and reduce it to voxels at `pose` (independent of the map).
-
-        `buffer` receives the float32 features (it must not be in use by a frame still being merged).
-        """
-        depth = obs.decode_depth_strided()
-        if depth is None:
-            return None
-        feats = None
-        if obs.features is not None:  # float16 → float32 in a private buffer (this runs beside the merge)
-            flat = obs.features.reshape(-1, obs.features.shape[-1])
-            if buffer is None or buffer.shape[0] < flat.shape[0] or buffer.shape[1] != flat.shape[1]:
-                buffer = np.empty(flat.shape, np.float32)
-            feats = buffer[: flat.shape[0]]
-            torch.from_numpy(feats).copy_(torch.from_numpy(flat))
-            feats = feats.reshape(obs.features.shape)
-        frame = self._aggregate(depth, obs.strided_intrinsics(), pose, 1, feats, obs.image_shape, obs.depth_stride)
-        return obs, pose, frame, depth
-
-    def _rebuild(self, targets: list[Observation], reset: bool) -> None:
-        """Rebuild `targets` (stored observations with depth) at the poses the pose graph gives them.
-
-        1. Take each one out at its integration pose (`reset`: clear the whole map instead), except in the cells
-           that a later removal cleared: its points there are already gone.
-        2. Forget their removal records (made at the old poses).
-        3. Oldest first: re-run its removal at the new pose against older evidence only (what appeared after it
-           stays), record it, and merge it back except in the cells that a later removal of an observation not
-           being rebuilt cleared (later rebuilt ones clear them themselves, in step 3).
-
-        Decoding and voxelising the next observations (which does not depend on the map) runs in a helper thread
-        while the current one is merged (numpy, OpenCV and the sparse kernel release the GIL).
-        """
-        cfg = self.config
-        before = self.removals.table()
-        if reset:
-            self.voxels.clear()
-        else:
-            for obs in targets:
-                old = self._aggregate_stored(obs, obs.pose)
-                if old is not None:
-                    self.voxels.unmerge(old.subset(~before.removed_after(old.keys, obs.timestamp)))
-        self.removals.drop({o.obs_id for o in targets})
-        kept = self.removals.table()
-        order = sorted(targets, key=lambda o: o.obs_id)
-        poses = [self._followed_pose(o) for o in order]
-        size = max((o.features.shape[0] * o.features.shape[1] for o in order if o.features is not None), default=0)
-        buffers = [np.empty((size, cfg.feature_dim), np.float32) for _ in range(3)]  # merging + two in flight
-        with ThreadPoolExecutor(max_workers=1) as pool:
-
-            def submit(i: int) -> Future[tuple[Observation, np.ndarray, FrameVoxels, np.ndarray] | None]:
-                pose = poses[i]
-                assert pose is not None
-                return pool.submit(self._prepare, order[i], pose, buffers[i % 3])
-
-            pending = [submit(i) for i in range(min(2, len(order)))]
-            for i in range(len(order)):
-                ready = pending.pop(0).result()
-                if i + 2 < len(order):
-                    pending.append(submit(i + 2))
-                if ready is None:
-                    continue
-                obs, pose, frame, depth = ready
-                removed = self.voxels.removal_slots(
-                    depth,
-                    obs.strided_intrinsics(),
-                    pose,
-                    cfg.max_depth,
-                    cfg.removal_epsilon,
-                    frame.keys,
-                    older_than=obs.timestamp,
-                )
-                self.removals.record(obs.obs_id, obs.timestamp, self.voxels.keys(removed))
-                self.voxels.remove_slots(removed)
-                self.voxels.merge(
-                    frame.subset(~kept.removed_after(frame.keys, obs.timestamp)),
-                    obs.obs_id,
-                    obs.is_keyframe,
-                    obs.timestamp,
-                )
-                self.observations.set_pose(obs.obs_id, pose)
 
     # ------------------------------------------------------------------ queries
     def __len__(self) -> int:

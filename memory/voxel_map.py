@@ -469,6 +469,7 @@ class VoxelMap:
         epsilon: float,
         spare_keys: np.ndarray | None = None,
         older_than: float | None = None,
+        candidates: np.ndarray | None = None,
     ) -> np.ndarray:
         """Slots of the voxels that Eq. (1)-(2) removes for this depth image.
 
@@ -485,8 +486,9 @@ class VoxelMap:
                 history instead of being removed and re-added).
             older_than: only voxels whose latest evidence is older than this time can go (re-integrating an old
                 observation must not remove what appeared after it); None: any voxel.
+            candidates: only these slots are tested (default: every voxel).
         """
-        slots = self._index_slots
+        slots = self._index_slots if candidates is None else candidates
         if older_than is not None:
             slots = slots[self._time[slots] < older_than]
         if slots.size == 0:
