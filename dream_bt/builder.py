@@ -15,7 +15,7 @@ from py_trees.blackboard import Blackboard
 
 from dream_bt.blackboard import Scope
 from dream_bt.errors import MissingImplementationError, TreeFileError, TreeValidationError
-from dream_bt.nodes.base import BTNode, NodeBinding, Status, TreeContext, status_name
+from dream_bt.nodes.base import BTNode, NodeBinding, Status, TreeContext, is_status_completed, status_name
 from dream_bt.nodes.subtree import SubTree
 from dream_bt.ports import blackboard_key, literal_value, parse_text
 from dream_bt.registry import NodeRegistry
@@ -56,7 +56,7 @@ class BuiltTree:
         """
         self.behaviour_tree.tick()
         status = self.root.last_result
-        if status in (Status.SUCCESS, Status.FAILURE):
+        if is_status_completed(status):
             self.root.reset_status()
         return status
 

@@ -9,8 +9,11 @@
     assert [r.root for r in records] == ["RUNNING", "SUCCESS"]
 
 Each tick is one pass from the root, like BehaviorTree.CPP's ``tickExactlyOnce()``; tick *i* (1-based) runs
-at robot time ``(i - 1) * period_ms``. ``mock`` rules (see :mod:`dream_bt.mocking`) replace nodes by
-scripted leaves before the tree is built.
+at robot time ``(i - 1) * period_ms``. The loop goes on until the root completes (SUCCESS or FAILURE,
+:func:`~dream_bt.nodes.base.is_status_completed`) or the ticks run out: a root that returns SKIPPED (all its
+children were skipped) has not completed, and is ticked again, as in the BT.CPP loop
+``while (!isStatusCompleted(status)) status = tree.tickExactlyOnce();``. ``mock`` rules (see
+:mod:`dream_bt.mocking`) replace nodes by scripted leaves before the tree is built.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from typing import Any
 from dream_bt.builder import BuiltTree, build_tree
 from dream_bt.clock import SimulatedClock
 from dream_bt.loader import load_library, parse_document
-from dream_bt.nodes.base import SKIPPED, TreeContext, status_name
+from dream_bt.nodes.base import SKIPPED, TreeContext, is_status_completed, status_name
 from dream_bt.registry import NodeRegistry, default_registry
 from dream_bt.treemodel import TreeLibrary
 
@@ -89,6 +92,8 @@ def tick_trace(
 ) -> list[TickRecord]:
     """Build a tree with no robot and tick it up to ``ticks`` times, stopping when the root completes.
 
+    A SKIPPED root has not completed: the run goes on (see the module documentation).
+
     Args:
         source: a tree file, or XML/YAML text.
         ticks: the most ticks to run.
@@ -118,7 +123,7 @@ def tick_trace(
             result = tree.tick()
             record = record_tick(tree, index, result)
             records.append(record)
-            if record.root != "RUNNING":
+            if is_status_completed(result):
                 break
     finally:
         tree.dispose()

@@ -60,6 +60,11 @@ def run_to_end(steps: TickSteps) -> Status:
             return result
 
 
+def is_status_completed(status: Status) -> bool:
+    """BehaviorTree.CPP's ``isStatusCompleted()``: SUCCESS or FAILURE. RUNNING and SKIPPED have not completed."""
+    return status in (Status.SUCCESS, Status.FAILURE)
+
+
 def status_name(status: Status) -> str:
     """BehaviorTree.CPP's name of a status (py_trees' INVALID is IDLE)."""
     return "IDLE" if status == Status.INVALID else status.name

@@ -62,6 +62,9 @@ class OrderedComposite(BTControl):
         all_skipped = self.skipped_count == len(children)
         self.reset_children()
         self.index = 0
+        # BT.CPP clears the count here too: a node left RUNNING by an all-skipped tick is still active next
+        # tick, so the count would not be cleared at the start and the next all-skipped tick would not be one.
+        self.skipped_count = 0
         return SKIPPED if all_skipped else self.EXHAUSTED
 
     def _stop_at_decisive_child(self) -> None:

@@ -18,7 +18,7 @@ Case format (keys not listed here are rejected, so that typos do not silently we
         xml: |                     # a whole <root> document, or only the body of tree "Main"
           <Sequence name="S"> ... </Sequence>
         tree_id: optional tree to run (else the document's main tree)
-        ticks: 12                  # the most ticks to run (the run stops at SUCCESS/FAILURE/SKIPPED)
+        ticks: 12                  # the most ticks to run (the run stops at SUCCESS/FAILURE; SKIPPED goes on)
         period_ms: 100             # optional simulated time between ticks
         expect:                    # one entry per tick that must happen, no more and no fewer
           - root: RUNNING          # the root's result of that tick
@@ -176,11 +176,13 @@ def test_trace_case_is_well_formed(case: TraceCase) -> None:
         for name, status in (tick.get("statuses") or {}).items():
             assert name in names, f"tick {index}: no node named {name!r} in the tree (nodes: {names})"
             assert status in STATUSES, f"tick {index}: status of {name} must be one of {STATUSES}"
+        # A SKIPPED root has not completed: like RUNNING, the run goes on (BT.CPP's isStatusCompleted).
+        completed = tick["root"] in ("SUCCESS", "FAILURE")
         if index < len(case.expect):
-            assert tick["root"] == "RUNNING", f"tick {index}: the run stops after a SUCCESS/FAILURE/SKIPPED root"
+            assert not completed, f"tick {index}: the run stops after a SUCCESS/FAILURE root"
         else:
-            assert tick["root"] != "RUNNING" or index == case.ticks, (
-                f"tick {index}: a run that is still RUNNING goes on until `ticks` ({case.ticks})"
+            assert completed or index == case.ticks, (
+                f"tick {index}: a run that is still RUNNING or SKIPPED goes on until `ticks` ({case.ticks})"
             )
 
 

@@ -58,6 +58,9 @@ cases:
         absent: [ticks_A]
 
   - description: all children skipped makes it SKIPPED and leaves it RUNNING
+    why: >
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <Fallback name="FB">
         <ScriptedStatus name="A" pattern="S" _skipIf="true"/>
@@ -65,6 +68,12 @@ cases:
       </Fallback>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {FB: RUNNING}
+        absent: [ticks_A, ticks_B]
+      - root: SKIPPED
+        statuses: {FB: RUNNING}
+        absent: [ticks_A, ticks_B]
       - root: SKIPPED
         statuses: {FB: RUNNING}
         absent: [ticks_A, ticks_B]

@@ -52,12 +52,21 @@ cases:
         blackboard: {ticks_A: 2}
 
   - description: ForceSuccess passes SKIPPED through
+    why: >
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <ForceSuccess name="FS">
         <ScriptedStatus name="A" pattern="F" _skipIf="true"/>
       </ForceSuccess>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {FS: RUNNING}
+        absent: [ticks_A]
+      - root: SKIPPED
+        statuses: {FS: RUNNING}
+        absent: [ticks_A]
       - root: SKIPPED
         statuses: {FS: RUNNING}
         absent: [ticks_A]

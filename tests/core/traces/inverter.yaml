@@ -39,13 +39,22 @@ cases:
         blackboard: {ticks_A: 2}
 
   - description: a skipped child makes the Inverter SKIPPED and leaves it RUNNING
-    why: tick() sets RUNNING before ticking the child, then returns SKIPPED, which is never stored.
+    why: >
+      tick() sets RUNNING before ticking the child, then returns SKIPPED, which is never stored.
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <Inverter name="I">
         <ScriptedStatus name="A" pattern="S" _skipIf="true"/>
       </Inverter>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {I: RUNNING}
+        absent: [ticks_A]
+      - root: SKIPPED
+        statuses: {I: RUNNING}
+        absent: [ticks_A]
       - root: SKIPPED
         statuses: {I: RUNNING}
         absent: [ticks_A]

@@ -47,6 +47,8 @@ cases:
     why: >
       PipelineSequence::tick never calls setStatus(RUNNING) (unlike BT.CPP's composites), and
       executeTick does not store SKIPPED, so the node keeps the IDLE it had before the tick.
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <PipelineSequence name="P">
         <ScriptedStatus name="A" pattern="S" _skipIf="true"/>
@@ -54,6 +56,12 @@ cases:
       </PipelineSequence>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {}
+        absent: [ticks_A, ticks_B]
+      - root: SKIPPED
+        statuses: {}
+        absent: [ticks_A, ticks_B]
       - root: SKIPPED
         statuses: {}
         absent: [ticks_A, ticks_B]

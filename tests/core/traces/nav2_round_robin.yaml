@@ -59,6 +59,8 @@ cases:
       After the loop RoundRobin calls halt() (ControlNode::halt resets its own status to IDLE) and then
       returns SKIPPED, which executeTick does not store. Nav2's test_round_robin_node.cpp test_skikpped
       checks the SKIPPED result; the same halt-then-return code is in every BT.CPP-v4 copy of the node.
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <RoundRobin name="RR">
         <ScriptedStatus name="A" pattern="S" _skipIf="true"/>
@@ -66,6 +68,12 @@ cases:
       </RoundRobin>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {}
+        absent: [ticks_A, ticks_B]
+      - root: SKIPPED
+        statuses: {}
+        absent: [ticks_A, ticks_B]
       - root: SKIPPED
         statuses: {}
         absent: [ticks_A, ticks_B]

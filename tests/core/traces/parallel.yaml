@@ -147,6 +147,9 @@ cases:
         absent: [ticks_A, ticks_B]
 
   - description: all children skipped with a positive success_count gives SKIPPED
+    why: >
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <Parallel name="P" success_count="1" failure_count="1">
         <ScriptedStatus name="A" pattern="S" _skipIf="true"/>
@@ -154,6 +157,12 @@ cases:
       </Parallel>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {P: RUNNING}
+        absent: [ticks_A, ticks_B]
+      - root: SKIPPED
+        statuses: {P: RUNNING}
+        absent: [ticks_A, ticks_B]
       - root: SKIPPED
         statuses: {P: RUNNING}
         absent: [ticks_A, ticks_B]

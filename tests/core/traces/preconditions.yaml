@@ -144,11 +144,20 @@ cases:
         blackboard: {ticks_A: 2, ticks_C: 3, halted_A: 1}
 
   - description: a leaf root skipped by a precondition stays IDLE
-    why: tick() is never called, and executeTick does not store SKIPPED.
+    why: >
+      tick() is never called, and executeTick does not store SKIPPED.
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <ScriptedStatus name="A" pattern="S" _skipIf="true"/>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {}
+        absent: [ticks_A]
+      - root: SKIPPED
+        statuses: {}
+        absent: [ticks_A]
       - root: SKIPPED
         statuses: {}
         absent: [ticks_A]

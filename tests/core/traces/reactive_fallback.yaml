@@ -64,6 +64,9 @@ cases:
         absent: [ticks_C]
 
   - description: all children skipped makes it SKIPPED and leaves it RUNNING
+    why: >
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <ReactiveFallback name="RF">
         <ScriptedStatus name="C" pattern="S" _skipIf="true"/>
@@ -71,6 +74,12 @@ cases:
       </ReactiveFallback>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {RF: RUNNING}
+        absent: [ticks_A, ticks_C]
+      - root: SKIPPED
+        statuses: {RF: RUNNING}
+        absent: [ticks_A, ticks_C]
       - root: SKIPPED
         statuses: {RF: RUNNING}
         absent: [ticks_A, ticks_C]

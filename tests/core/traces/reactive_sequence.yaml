@@ -103,6 +103,9 @@ cases:
         absent: [ticks_C]
 
   - description: all children skipped makes it SKIPPED and leaves it RUNNING
+    why: >
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <ReactiveSequence name="RS">
         <ScriptedStatus name="C" pattern="S" _skipIf="true"/>
@@ -110,6 +113,12 @@ cases:
       </ReactiveSequence>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {RS: RUNNING}
+        absent: [ticks_A, ticks_C]
+      - root: SKIPPED
+        statuses: {RS: RUNNING}
+        absent: [ticks_A, ticks_C]
       - root: SKIPPED
         statuses: {RS: RUNNING}
         absent: [ticks_A, ticks_C]

@@ -76,12 +76,21 @@ cases:
         blackboard: {ticks_A: 4}
 
   - description: a skipped child makes the Repeat SKIPPED
+    why: >
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <Repeat name="Rp" num_cycles="3">
         <ScriptedStatus name="A" pattern="S" _skipIf="true"/>
       </Repeat>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {Rp: RUNNING}
+        absent: [ticks_A]
+      - root: SKIPPED
+        statuses: {Rp: RUNNING}
+        absent: [ticks_A]
       - root: SKIPPED
         statuses: {Rp: RUNNING}
         absent: [ticks_A]

@@ -101,12 +101,21 @@ cases:
         blackboard: {ticks_A: 4}
 
   - description: a skipped child makes the Retry SKIPPED
+    why: >
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <RetryUntilSuccessful name="R" num_attempts="3">
         <ScriptedStatus name="A" pattern="F" _skipIf="true"/>
       </RetryUntilSuccessful>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {R: RUNNING}
+        absent: [ticks_A]
+      - root: SKIPPED
+        statuses: {R: RUNNING}
+        absent: [ticks_A]
       - root: SKIPPED
         statuses: {R: RUNNING}
         absent: [ticks_A]

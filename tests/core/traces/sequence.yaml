@@ -90,6 +90,8 @@ cases:
       skipped_count_ == children_count so tick() returns SKIPPED. tick() had already called
       setStatus(RUNNING); TreeNode::executeTick never stores SKIPPED ("preserve the IDLE state if
       skipped") and Tree::tickRoot only resets a completed root, so the Sequence still reports RUNNING.
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <Sequence name="S">
         <ScriptedStatus name="A" pattern="S" _skipIf="true"/>
@@ -97,6 +99,12 @@ cases:
       </Sequence>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {S: RUNNING}
+        absent: [ticks_A, ticks_B]
+      - root: SKIPPED
+        statuses: {S: RUNNING}
+        absent: [ticks_A, ticks_B]
       - root: SKIPPED
         statuses: {S: RUNNING}
         absent: [ticks_A, ticks_B]

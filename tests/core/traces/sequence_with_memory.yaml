@@ -113,6 +113,9 @@ cases:
         absent: [ticks_A]
 
   - description: all children skipped makes it SKIPPED and leaves it RUNNING
+    why: >
+      A SKIPPED root has not completed, so the tick loop goes on, as BT.CPP's
+      while (!isStatusCompleted(s)) s = tree.tickExactlyOnce(); nothing changes, so each tick is SKIPPED again.
     xml: |
       <SequenceWithMemory name="W">
         <ScriptedStatus name="A" pattern="S" _skipIf="true"/>
@@ -120,6 +123,12 @@ cases:
       </SequenceWithMemory>
     ticks: 3
     expect:
+      - root: SKIPPED
+        statuses: {W: RUNNING}
+        absent: [ticks_A, ticks_B]
+      - root: SKIPPED
+        statuses: {W: RUNNING}
+        absent: [ticks_A, ticks_B]
       - root: SKIPPED
         statuses: {W: RUNNING}
         absent: [ticks_A, ticks_B]
