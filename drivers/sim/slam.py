@@ -3,8 +3,9 @@
 
 It does not look at images. It keeps the robot's true planar pose, integrates a drifting odometry from the true
 motion, and publishes what a pose-graph SLAM publishes: a camera pose estimate per frame, keyframes every 0.3 m or
-15°, small local corrections of the newest keyframes, and loop closures that pull the drift accumulated since an
-earlier keyframe back out, moving every keyframe in between at once.
+15°, small local corrections of the newest keyframes, odometry slips that local registration catches a few
+keyframes later (correcting those keyframes by the slip, often more than 0.1 m), and loop closures that pull the
+drift accumulated since an earlier keyframe back out, moving every keyframe in between at once.
 
 Errors are planar (x, y, yaw): the estimate of a camera pose is ``lift(C) @ T_world_camera_true`` where ``C`` is
 the SE(2) correction (error) of the base pose at that time.
@@ -31,6 +32,14 @@ class SlamConfig:
     a per-run odometry scale error (``scale_sigma``) and a yaw error per radian turned (``rot_sigma_per_sqrt_rad``).
     With the defaults, one metre adds about 2 cm and 0.5° of error; after a 16 m loop the position error is
     typically 0.2 to 0.4 m (about 2 % of the distance), most of it from the yaw error.
+
+    Odometry slips (a wheel slipping, or LiDAR-inertial odometry jumping in a featureless stretch) happen at SLAM
+    ticks with probability ``slip_rate_per_m`` per metre travelled since the previous tick: the odometry jumps by
+    N(0, ``slip_sigma_m``) along the motion, a third of that across it, and N(0, ``slip_sigma_deg``) in yaw. Local
+    registration against the map catches the jump ``slip_detect_keyframes`` keyframes later and moves the
+    keyframes made since the slip back by it (a `PoseGraphUpdate` with ``loop_closure=False``), leaving them the
+    odometry drift; a loop closure before that removes the slip with the drift. With the defaults a slip happens every 20 m on average and
+    half of them exceed 0.1 m, the threshold at which a memory must refresh the keyframes.
     """
 
     trans_sigma_per_sqrt_m: float = 0.02
@@ -53,6 +62,10 @@ class SlamConfig:
     loop_cooldown_keyframes: int = 10
     loop_residual_m: float = 0.01
     loop_residual_deg: float = 0.2
+    slip_rate_per_m: float = 0.05
+    slip_sigma_m: float = 0.15
+    slip_sigma_deg: float = 1.0
+    slip_detect_keyframes: int = 4
     frames_kept: int = 600
 
 
@@ -104,6 +117,15 @@ class _Keyframe:
         return lift(self.correction) @ self.true_base.as_matrix() @ self.T_base_camera
 
 
+@dataclass(frozen=True)
+class _PendingSlip:
+    """A slip that local registration has not caught yet."""
+
+    jump: Pose2D  # the slip as an error of the estimate (world frame): estimate_after = jump ∘ estimate_before
+    first_keyframe: int  # the index of the first keyframe made after it
+    detect_at: int  # caught at the keyframe with this index
+
+
 @dataclass
 class SlamModel:
     """The SLAM model's state. Driven by the simulator; read through `drivers.sim.SimSlam`."""
@@ -117,12 +139,21 @@ class SlamModel:
     updates: list[PoseGraphUpdate] = field(default_factory=list)
     frames: OrderedDict[int, SlamEstimate] = field(default_factory=OrderedDict)
     loop_closures: int = 0
+    slips: int = 0
+    slip_corrections: int = 0
     _scale: float = 1.0
     _map_from_odom: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))
     _last_loop_index: int = -(10**9)
+    _slip_rng: np.random.Generator = field(default_factory=np.random.default_rng)
+    _path_at_tick: float = 0.0
+    _heading: tuple[float, float] = (1.0, 0.0)  # the direction of the last motion, base frame
+    _slip: _PendingSlip | None = None
 
     def __post_init__(self) -> None:
         self._scale = 1.0 + float(self.rng.normal(0.0, self.cfg.scale_sigma))
+        # Slips draw from a child generator: the odometry, jitter and loop-closure draws stay what they were
+        # without slips, so a run changes only where a slip happens.
+        self._slip_rng = self.rng.spawn(1)[0]
         # The map frame is the world frame: SLAM starts knowing the start pose; odometry starts at zero.
         self._map_from_odom = self.truth.compose(self.odom.inverse())
 
@@ -144,6 +175,8 @@ class SlamModel:
                 dth + math.hypot(sy, sr) * n[2],
             )
             self.odom = self.odom.compose(noisy)
+            if ds > 1e-9:
+                self._heading = (d.x / ds, d.y / ds)
         self.truth = new_truth
         self.path_m += ds
 
@@ -166,12 +199,14 @@ class SlamModel:
         jitter = Pose2D(cfg.frame_jitter_m * n[0], cfg.frame_jitter_m * n[1], math.radians(cfg.frame_jitter_deg) * n[2])
         T_true = self.truth.as_matrix() @ T_base_camera
         is_kf = False
+        if slam_tick:
+            corr = self._maybe_slip(corr)
         if slam_tick and self._is_new_keyframe(T_true):
             is_kf = True
             kf = _Keyframe(frame_id, len(self.keyframes), self.truth, T_base_camera.copy(), corr, self.path_m)
             self.keyframes.append(kf)
-            est = kf.estimate()
-            if not self._try_loop_closure(frame_id, stamp):
+            est = kf.estimate()  # what SLAM attached at creation; an update below may move the keyframe at once
+            if not self._try_loop_closure(frame_id, stamp) and not self._maybe_catch_slip(frame_id, stamp):
                 self._maybe_local_correction(frame_id, stamp)
         else:
             # the jitter is a small error of the base pose in its own frame
@@ -191,6 +226,40 @@ class SlamModel:
         R = T_last[:3, :3].T @ T_true[:3, :3]
         ang = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(R) - 1) / 2))))
         return dt >= self.cfg.keyframe_dist_m or ang >= self.cfg.keyframe_angle_deg
+
+    def _maybe_slip(self, corr: Pose2D) -> Pose2D:
+        """At a SLAM tick, perhaps let the odometry slip; returns the (new) current error."""
+        cfg = self.cfg
+        travelled = self.path_m - self._path_at_tick
+        self._path_at_tick = self.path_m
+        if travelled <= 0.0 or self._slip is not None or self._slip_rng.random() >= cfg.slip_rate_per_m * travelled:
+            return corr
+        along, across, yaw = self._slip_rng.standard_normal(3)
+        hx, hy = self._heading
+        a, c = cfg.slip_sigma_m * along, cfg.slip_sigma_m / 3.0 * across
+        self.odom = self.odom.compose(Pose2D(a * hx - c * hy, a * hy + c * hx, math.radians(cfg.slip_sigma_deg) * yaw))
+        new = self.correction()
+        n = len(self.keyframes)
+        self._slip = _PendingSlip(new.compose(corr.inverse()), n, n + cfg.slip_detect_keyframes - 1)
+        self.slips += 1
+        return new
+
+    def _maybe_catch_slip(self, frame_id: int, stamp: float) -> bool:
+        """Local registration catches a pending slip: the keyframes since it move back by the jump."""
+        slip = self._slip
+        if slip is None or self.keyframes[-1].index < slip.detect_at:
+            return False
+        self._slip = None
+        undo = slip.jump.inverse()
+        poses: dict[int, NDArray[np.float64]] = {}
+        for kf in self.keyframes[slip.first_keyframe :]:
+            kf.base_correction = undo.compose(kf.correction)
+            kf.refinement = Pose2D(0.0, 0.0, 0.0)
+            poses[kf.frame_id] = kf.estimate()
+        self._map_from_odom = undo.compose(self._map_from_odom)
+        self.updates.append(PoseGraphUpdate(frame_id, stamp, poses, loop_closure=False))
+        self.slip_corrections += 1
+        return True
 
     def _maybe_local_correction(self, frame_id: int, stamp: float) -> None:
         cfg = self.cfg
@@ -251,6 +320,7 @@ class SlamModel:
         poses[cur.frame_id] = cur.estimate()
         # The current estimate follows the optimised graph: map ← odom is re-anchored at the current keyframe.
         self._map_from_odom = cur.correction.compose(self.truth).compose(self.odom.inverse())
+        self._slip = None  # the loop closure removed a pending slip's error with the drift
         self.updates.append(PoseGraphUpdate(frame_id, stamp, poses, loop_closure=True))
         self._last_loop_index = cur.index
         self.loop_closures += 1

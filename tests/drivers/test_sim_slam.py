@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -64,6 +65,32 @@ def test_keyframes_on_rotation_only() -> None:
         m.move(Pose2D(0.0, 0.0, math.radians(1.5 * i)))
         m.observe_frame(i, i * 0.2, T_BC, slam_tick=True)
     assert 6 <= len(m.keyframes) <= 8  # the first and one every 15°
+
+
+def test_a_slip_is_caught_a_few_keyframes_later() -> None:
+    """Without drift the error is the slip alone: it appears at once and the update that catches it removes it,
+    moving exactly the keyframes made since."""
+    cfg = SlamConfig(
+        trans_sigma_per_sqrt_m=0.0, yaw_sigma_deg_per_sqrt_m=0.0, rot_sigma_per_sqrt_rad=0.0, scale_sigma=0.0
+    )
+    cfg = replace(cfg, slip_rate_per_m=0.5, local_correction_prob=0.0, loop_detect_prob=0.0)
+    m = SlamModel(cfg, np.random.default_rng(3), Pose2D(0.0, 0.0, 0.0))
+    fixes = []
+    for i in range(1, 401):  # 20 m at 5 cm per SLAM tick
+        m.move(Pose2D(i * 0.05, 0.0, 0.0))
+        slips, keyframes = m.slips, len(m.keyframes)
+        m.observe_frame(i, i * 0.1, T_BC, slam_tick=True)
+        if m.slips > slips:
+            jumped_at = keyframes
+            assert m.base_estimate().distance_to(m.truth) > 1e-4  # the slip shows at once
+        for u in m.drain_updates():
+            fixes.append(u)
+            assert sorted(u.poses) == [kf.frame_id for kf in m.keyframes[jumped_at:]]
+            assert len(u.poses) == cfg.slip_detect_keyframes and not u.loop_closure
+            assert m.base_estimate().distance_to(m.truth) < 1e-9  # registration removed it
+            for kf in m.keyframes:
+                assert np.allclose(kf.estimate(), m.true_camera_pose(kf.frame_id), atol=1e-9)
+    assert m.slips == len(fixes) + (1 if m.base_estimate().distance_to(m.truth) > 1e-9 else 0) >= 3
 
 
 def drive_to(sim: Simulator, x: float, y: float, speed: float = 0.5, timeout: float = 60.0) -> None:
