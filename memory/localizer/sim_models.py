@@ -12,9 +12,10 @@ never read the world state (object poses, what exists where).
   `min_similarity`); the score is the similarity scaled down with distance and with visibility (pixels in view,
   truncation at the image border), plus noise; a box is missed with a probability that grows with distance and
   occlusion. So a nearer, fully visible look-alike can outscore the queried object.
-- `SimVerifier`: judges from the true label of the instance the box frames, wrong with probability
-  `false_accept_rate` (a look-alike taken for the target) or `false_reject_rate`, malformed with probability
-  `malformed_rate`, and answers in the mLLM's text format (parsed by the same strict parser as the real client).
+- `SimVerifier`: judges from the true label of the instance the box frames; it takes a look-alike for the target
+  with a probability that grows with the two labels' text-embedding cosine (`SimVerifierConfig`), rejects the
+  target with `false_reject_rate`, answers malformed with `malformed_rate`, and writes the mLLM's text format
+  (parsed by the same strict parser as the real client).
 
 All randomness is seeded by (seed, image id, query, ...), so results do not depend on call order.
 """
@@ -256,34 +257,95 @@ class SimDetector:
         return sorted(out, key=lambda d: -d.score)
 
 
+@dataclass(frozen=True)
+class SimVerifierConfig:
+    """How often the simulated verifier errs, as a function of how alike the framed object and the query are.
+
+    Likeness s is the cosine of the two labels' text embeddings (MiniLM here: red / green pepper 0.82, cup / mug
+    0.71, green pepper / green bowl 0.55, orange / tangerine 0.40). A box framing something other than the query
+    is accepted (a false accept) with probability
+
+        p(s) = false_accept_floor + (false_accept_peak - false_accept_floor) * t ** exponent,
+        t = clip((s - alike_from) / (1 - alike_from), 0, 1),
+
+    so an unrelated object (s <= alike_from) or an empty box is taken for the target at the floor rate and a
+    near-synonym up to the peak rate. With the defaults: 0.17 for the other pepper, 0.11 for a mug asked as a cup,
+    0.05 for the green bowl asked as the green pepper, 0.02 for the tangerine asked as the orange.
+
+    Attributes:
+        false_accept_floor: false-accept probability for an unrelated object.
+        false_accept_peak: false-accept probability for an object whose label embeds like the query's.
+        alike_from: the cosine from which objects start to count as alike.
+        exponent: how sharply the error rises with likeness (1: linearly).
+        false_reject_rate: probability of answering False for a box that frames the target.
+        malformed_rate: probability that the answer lacks a parsable `Answer:` line.
+    """
+
+    false_accept_floor: float = 0.01
+    false_accept_peak: float = 0.3
+    alike_from: float = 0.3
+    exponent: float = 2.0
+    false_reject_rate: float = 0.02
+    malformed_rate: float = 0.0
+
+    def __post_init__(self) -> None:
+        rates = {
+            "false_accept_floor": self.false_accept_floor,
+            "false_accept_peak": self.false_accept_peak,
+            "false_reject_rate": self.false_reject_rate,
+            "malformed_rate": self.malformed_rate,
+        }
+        for name, rate in rates.items():
+            if not 0.0 <= rate <= 1.0:
+                raise ValueError(f"SimVerifierConfig.{name} is {rate}; expected a probability in [0, 1]")
+        if self.false_accept_peak < self.false_accept_floor:
+            raise ValueError(
+                f"SimVerifierConfig.false_accept_peak ({self.false_accept_peak}) is under false_accept_floor "
+                f"({self.false_accept_floor}); expected the error to grow with likeness"
+            )
+        if not -1.0 <= self.alike_from < 1.0:
+            raise ValueError(f"SimVerifierConfig.alike_from is {self.alike_from}; expected a cosine in [-1, 1)")
+        if not self.exponent > 0:
+            raise ValueError(f"SimVerifierConfig.exponent is {self.exponent}; expected a positive number")
+
+    def false_accept_probability(self, likeness: float) -> float:
+        """p(s): the probability of accepting an object of label cosine `likeness` with the query."""
+        t = min(1.0, max(0.0, (likeness - self.alike_from) / (1.0 - self.alike_from)))
+        return self.false_accept_floor + (self.false_accept_peak - self.false_accept_floor) * t**self.exponent
+
+
 class SimVerifier:
-    """SIMULATED mLLM verifier: the true label of what the box frames, with errors and malformed answers.
+    """SIMULATED mLLM verifier: the true label of what the box frames, with likeness-dependent errors.
 
     Args:
         frames: the rendered frames.
-        false_accept_rate: probability of answering True for a box that frames something else (an mLLM's typical
-            error: taking a look-alike for the target).
-        false_reject_rate: probability of answering False for a box that frames the target.
-        malformed_rate: probability that the answer lacks a parsable `Answer:` line.
+        config: the error model (`SimVerifierConfig`; default: its defaults).
+        text_encoder: the text encoder whose label cosines define likeness. Without one every other label counts
+            as unrelated (false accepts at the floor rate only).
         seed: seed (combined with image id, query and box).
     """
 
     def __init__(
         self,
         frames: RenderedFrames,
-        false_accept_rate: float = 0.05,
-        false_reject_rate: float = 0.02,
-        malformed_rate: float = 0.0,
+        config: SimVerifierConfig | None = None,
+        text_encoder: TextEncoder | None = None,
         seed: int = 0,
     ) -> None:
-        rates = (false_accept_rate, false_reject_rate, malformed_rate)
-        if not all(0.0 <= r <= 1.0 for r in rates):
-            raise ValueError(f"SimVerifier rates must lie in [0, 1]; got {rates}")
         self.frames = frames
-        self.false_accept_rate = false_accept_rate
-        self.false_reject_rate = false_reject_rate
-        self.malformed_rate = malformed_rate
+        self.config = config or SimVerifierConfig()
+        self.text_encoder = text_encoder
         self.seed = seed
+
+    def likeness(self, seen: str, query: str) -> float:
+        """The cosine of the two labels' embeddings (1 for the same label, 0 without a text encoder or label)."""
+        a, b = normalise_label(seen), normalise_label(query)
+        if a == b:
+            return 1.0
+        if not a or self.text_encoder is None:
+            return 0.0
+        emb = self.text_encoder.encode([a, b])
+        return float(emb[0] @ emb[1])
 
     def seen_label(self, image: ImageView, box: tuple[float, float, float, float]) -> str:
         """The label of what the box frames ("" for nothing).
@@ -315,11 +377,13 @@ class SimVerifier:
 
     def verify(self, image: ImageView, box: tuple[float, float, float, float], query: str) -> Verdict:
         """A caption and `Answer: True/False`, parsed strictly."""
+        cfg = self.config
         seen = self.seen_label(image, box)
         truth = bool(seen) and normalise_label(seen) == normalise_label(query)
+        p_wrong = cfg.false_reject_rate if truth else cfg.false_accept_probability(self.likeness(seen, query))
         rng = _rng("verifier", self.seed, image.image_id, normalise_label(query), *(round(v) for v in box))
-        wrong = rng.random() < (self.false_reject_rate if truth else self.false_accept_rate)
-        malformed = rng.random() < self.malformed_rate
+        wrong = rng.random() < p_wrong
+        malformed = rng.random() < cfg.malformed_rate
         answer = truth != wrong
         what = f"a {seen}" if seen else "nothing recognisable"
         if wrong:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from localizer_helpers import HashTextEncoder
@@ -12,6 +14,7 @@ from memory.localizer.sim_models import (
     SimDetector,
     SimImageEncoder,
     SimVerifier,
+    SimVerifierConfig,
     normalise_label,
 )
 
@@ -91,17 +94,52 @@ def test_encoder_majority_label_plus_noise(enc: HashTextEncoder) -> None:
 def test_verifier_judges_what_the_box_frames(enc: HashTextEncoder) -> None:
     view, frames = frame(5)
     box = (38.0, 48.0, 56.0, 66.0)  # the red pepper with some floor around it
-    ver = SimVerifier(frames, false_accept_rate=0.0, false_reject_rate=0.0)
+    exact = SimVerifierConfig(false_accept_floor=0.0, false_accept_peak=0.0, false_reject_rate=0.0)
+    ver = SimVerifier(frames, exact, enc)
     yes = ver.verify(view, box, "red pepper")
     no = ver.verify(view, box, "green pepper")
     assert yes.accepted and not yes.malformed and "red pepper" in yes.caption
     assert not no.accepted and "red pepper" in no.caption and no.raw.endswith("Answer: False")
-    assert SimVerifier(frames, false_accept_rate=1.0).verify(view, box, "green pepper").accepted
-    assert not SimVerifier(frames, false_reject_rate=1.0).verify(view, box, "red pepper").accepted
-    bad = SimVerifier(frames, malformed_rate=1.0).verify(view, box, "red pepper")
+    always = SimVerifierConfig(false_accept_floor=1.0, false_accept_peak=1.0)
+    assert SimVerifier(frames, always, enc).verify(view, box, "green pepper").accepted
+    rejecting = SimVerifierConfig(false_reject_rate=1.0)
+    assert not SimVerifier(frames, rejecting, enc).verify(view, box, "red pepper").accepted
+    bad = SimVerifier(frames, SimVerifierConfig(malformed_rate=1.0), enc).verify(view, box, "red pepper")
     assert bad.malformed and not bad.accepted
-    with pytest.raises(ValueError):
-        SimVerifier(frames, false_accept_rate=2.0)
+    with pytest.raises(ValueError, match="false_reject_rate"):
+        SimVerifierConfig(false_reject_rate=2.0)
+    with pytest.raises(ValueError, match="grow with likeness"):
+        SimVerifierConfig(false_accept_floor=0.5, false_accept_peak=0.1)
+
+
+def test_false_accept_probability_is_the_documented_curve() -> None:
+    cfg = SimVerifierConfig(false_accept_floor=0.01, false_accept_peak=0.3, alike_from=0.3, exponent=2.0)
+    assert cfg.false_accept_probability(-0.2) == pytest.approx(0.01)
+    assert cfg.false_accept_probability(0.3) == pytest.approx(0.01)
+    assert cfg.false_accept_probability(0.65) == pytest.approx(0.01 + 0.29 * 0.25)
+    assert cfg.false_accept_probability(1.0) == pytest.approx(0.3)
+    curve = [cfg.false_accept_probability(x) for x in np.linspace(0.0, 1.0, 21)]
+    assert all(b >= a for a, b in itertools.pairwise(curve))
+
+
+def test_verifier_errs_more_on_look_alikes(enc: HashTextEncoder) -> None:
+    """Asked for the green pepper, a box on the red pepper (cosine about 0.8) is accepted far more often than a box
+    on the cup asked as the red pepper (unrelated labels)."""
+    frames = RenderedFrames(LABELS)
+    ver = SimVerifier(frames, SimVerifierConfig(), enc, seed=3)
+    alike = unrelated = 0
+    n = 600
+    for i in range(n):
+        view, _ = frame(i, frames=frames)
+        alike += ver.verify(view, (38.0, 48.0, 56.0, 66.0), "green pepper").accepted
+        unrelated += ver.verify(view, (118.0, 88.0, 136.0, 106.0), "red pepper").accepted
+    cfg = SimVerifierConfig()
+    for count, (a, b) in ((alike, ("red pepper", "green pepper")), (unrelated, ("cup", "red pepper"))):
+        p = cfg.false_accept_probability(float(enc.encode([a])[0] @ enc.encode([b])[0]))
+        # within the binomial 99.9 % band around the documented probability
+        assert abs(count / n - p) < 3.3 * np.sqrt(p * (1 - p) / n), (a, b, count, p)
+    assert alike > 3 * max(unrelated, 1)
+    assert SimVerifier(frames, SimVerifierConfig(), None).likeness("red pepper", "green pepper") == 0.0
 
 
 def test_models_see_only_frames_they_were_given(enc: HashTextEncoder) -> None:
