@@ -1,14 +1,20 @@
-"""What the commands share: the error that ends a command with a message, and loading a tree file."""
+"""What the commands share: the error that ends a command with a message, and loading a tree file.
+
+The loader and the registry are imported when a command loads a tree, so that ``dream-bt config`` and
+``dream-bt --help`` do not pay for py_trees.
+"""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from dream_bt.exit_status import ExitStatus
-from dream_bt.loader import load_library
-from dream_bt.registry import NodeRegistry, default_registry
-from dream_bt.treemodel import TreeLibrary
+
+if TYPE_CHECKING:
+    from dream_bt.registry import NodeRegistry
+    from dream_bt.treemodel import TreeLibrary
 
 
 class CommandError(Exception):
@@ -30,6 +36,8 @@ def load_tree(path: Path, palettes: list[Path] | None, extra: list[Path] | None 
     Raises:
         TreeFileError: any file of the set, at its line.
     """
+    from dream_bt.loader import load_library
+
     library = load_library(path, palettes, extra)
     for warning in library.warnings:
         print(f"warning: {warning}", file=sys.stderr)
@@ -38,4 +46,6 @@ def load_tree(path: Path, palettes: list[Path] | None, extra: list[Path] | None 
 
 def registry_for(library: TreeLibrary) -> NodeRegistry:
     """The registered nodes, plus placeholders for the nodes the file's own model declares."""
+    from dream_bt.registry import default_registry
+
     return default_registry().with_placeholders(library.models.values(), origin="the file's TreeNodesModel")

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
+from cli_helpers import cli_env  # type: ignore[import-not-found]
 
 from dream_bt.app.config import ConfigError, DreamConfig, dump_config, load_config
 
@@ -64,3 +67,19 @@ def test_the_localizer_section_takes_model_folders(tmp_path: Path) -> None:
     path.write_text("localizer:\n  siglip_path: 3\n")
     with pytest.raises(ConfigError, match="expected a path"):
         load_config(path)
+
+
+def test_the_configuration_loads_no_model_library() -> None:
+    # `dream-bt config` and importing the configuration must stay light: no torch (1.7 s) on the way.
+    code = (
+        "import io, sys, contextlib\n"
+        "import dream_bt.app.config\n"
+        "from dream_bt.app.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()) as out:\n"
+        "    assert main(['config']) == 0\n"
+        "assert 'voxel_size' in out.getvalue()\n"
+        "heavy = [m for m in ('torch', 'transformers', 'open3d', 'cv2') if m in sys.modules]\n"
+        "assert not heavy, heavy\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=cli_env())
+    assert done.returncode == 0, done.stderr
