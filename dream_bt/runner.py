@@ -29,20 +29,11 @@ from dream_bt.builder import BuiltTree
 from dream_bt.clock import SimulatedClock, WallClock
 from dream_bt.errors import TreeRuntimeError
 from dream_bt.eventlog import EventLog
-from dream_bt.exit_status import ExitStatus
 from dream_bt.nodes.base import SKIPPED, BTNode, Status, status_name
 from dream_bt.result import RunResult, print_result, write_result
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_FAILURE", "EXIT_INTERRUPTED", "EXIT_SUCCESS", "RunResult", "RunView", "Runner"]
-__all__ += ["default_clock", "print_result", "write_result"]
-
-#: Kept for callers of the first version; :class:`~dream_bt.exit_status.ExitStatus` is the definition.
-EXIT_SUCCESS, EXIT_FAILURE, EXIT_BAD_INPUT, EXIT_INTERRUPTED = (
-    ExitStatus.SUCCESS,
-    ExitStatus.FAILURE,
-    ExitStatus.BAD_INPUT,
-    ExitStatus.INTERRUPTED,
-)
+# RunResult and its writers live in dream_bt.result; they are named here too, where a runner's user looks.
+__all__ = ["RunResult", "RunView", "Runner", "default_clock", "print_result", "write_result"]
 
 
 class RunView(Protocol):

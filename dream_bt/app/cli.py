@@ -243,32 +243,50 @@ _BENCH_COMMANDS = {
 
 
 def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
-    """The argument parser of every command."""
+    """The argument parser of every command.
+
+    Args:
+        argv: the arguments about to be parsed; the rooms' commands add their options only when named there,
+            so that their modules are imported only for their own command.
+    """
     parser = argparse.ArgumentParser(
         prog="dream-bt", description="A behavior-tree task executive for open-vocabulary mobile manipulation."
     )
     parser.add_argument("--version", action="version", version=f"dream-bt {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    _add_run_parser(sub)
+    _add_tree_parsers(sub)
+    p = sub.add_parser("config", help="print the configuration with the paper's defaults, or check a file")
+    p.add_argument("--check", type=Path, metavar="FILE", help="validate this file and print it over the defaults")
+    p.set_defaults(func=cmd_config)
+    _add_room_parsers(sub, next((a for a in (argv or []) if not a.startswith("-")), None))
+    return parser
 
-    def nodes_option(p: argparse.ArgumentParser) -> None:
-        p.add_argument(
-            "--nodes",
-            action="append",
-            type=Path,
-            default=[],
-            metavar="PALETTE",
-            help="a palette (TreeNodesModel XML or nodes_model YAML) describing unregistered nodes",
-        )
-        p.add_argument(
-            "--with",
-            dest="with_trees",
-            action="append",
-            type=Path,
-            default=[],
-            metavar="FILE",
-            help="another tree file whose trees this one calls (as if included)",
-        )
 
+_Subparsers = Any  # argparse's _SubParsersAction, which it does not export
+
+
+def _tree_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--nodes",
+        action="append",
+        type=Path,
+        default=[],
+        metavar="PALETTE",
+        help="a palette (TreeNodesModel XML or nodes_model YAML) describing unregistered nodes",
+    )
+    p.add_argument(
+        "--with",
+        dest="with_trees",
+        action="append",
+        type=Path,
+        default=[],
+        metavar="FILE",
+        help="another tree file whose trees this one calls (as if included)",
+    )
+
+
+def _add_run_parser(sub: _Subparsers) -> None:
     p = sub.add_parser("run", help="run a task from an instruction (the main job)")
     p.add_argument("instruction", help='what to do, e.g. "put the orange into the green bowl"')
     p.add_argument("--tree", type=Path, default=default_tree_path(), help="the task tree (default: %(default)s)")
@@ -288,12 +306,15 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     p.add_argument("--mock", type=Path, metavar="RULES", help="replace nodes by scripted leaves (no robot needed)")
     p.add_argument("--quiet", action="store_true", help="no live view")
     p.add_argument("--realtime", action="store_true", help="pace simulated time to the wall clock")
-    nodes_option(p)
+    _tree_options(p)
     p.set_defaults(func=cmd_run)
 
+
+def _add_tree_parsers(sub: _Subparsers) -> None:
+    """The commands on tree files: validate, show, convert, nodes, tick."""
     p = sub.add_parser("validate", help="check tree files without running them")
     p.add_argument("trees", nargs="+", type=Path, metavar="TREE")
-    nodes_option(p)
+    _tree_options(p)
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("show", help="print a tree, or draw it with graphviz")
@@ -303,7 +324,7 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, help="write to this file")
     p.add_argument("--collapse-subtrees", action="store_true", help="draw each called tree on its own")
     p.add_argument("--no-ports", action="store_true", help="leave the ports out")
-    nodes_option(p)
+    _tree_options(p)
     p.set_defaults(func=cmd_show)
 
     p = sub.add_parser("convert", help="convert a tree between XML and YAML (by the output's suffix)")
@@ -320,17 +341,15 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     p.add_argument("tree", type=Path, metavar="TREE")
     p.add_argument("--tree-id", help="the tree to tick (default: the main tree)")
     p.add_argument("--ticks", type=int, default=12, help="the most ticks (default: 12)")
-    p.add_argument("--mock", type=Path, metavar="RULES", help="substitution rules (JSON or YAML)")
+    p.add_argument("--mock", type=Path, metavar="RULES", help="substitution rules (YAML or JSON)")
     p.add_argument("--json", action="store_true", help="one JSON object per tick")
     p.add_argument("--period-ms", type=float, default=100.0, help="simulated time per tick (default: 100)")
-    nodes_option(p)
+    _tree_options(p)
     p.set_defaults(func=cmd_tick)
 
-    p = sub.add_parser("config", help="print the configuration with the paper's defaults, or check a file")
-    p.add_argument("--check", type=Path, metavar="FILE", help="validate this file and print it over the defaults")
-    p.set_defaults(func=cmd_config)
 
-    command = next((a for a in (argv or []) if not a.startswith("-")), None)
+def _add_room_parsers(sub: _Subparsers, command: str | None) -> None:
+    """The rooms' commands, wired in by name; their options are added only when ``command`` is theirs."""
     for name, (module, adder, runner, what, help_text) in _ROOM_COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         add, run = _delegate(module, adder, runner, what)
@@ -346,7 +365,6 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
         if command == "bench":
             add(bp)
         bp.set_defaults(func=run)
-    return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
