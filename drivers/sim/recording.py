@@ -48,6 +48,39 @@ def depth_to_png_mm(depth_m: NDArray[np.float32]) -> NDArray[np.uint16]:
     return np.clip(mm, 0, 65535).astype(np.uint16)
 
 
+class RecordingFormatError(ValueError):
+    """A side file of a recorded run is malformed; `str()` is `path:line: what; expected`."""
+
+
+def read_keyframes(path: str | Path) -> set[int]:
+    """The log frame numbers in a `keyframes.txt` (one per line; blank lines are skipped).
+
+    Raises:
+        RecordingFormatError: the file cannot be read, or a line is not a frame number >= 0.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise RecordingFormatError(
+            f"{path}: cannot be read ({exc.strerror or exc}); expected a keyframes.txt with one frame number a line"
+        ) from exc
+    out: set[int] = set()
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            n = int(line)
+        except ValueError:
+            n = -1
+        if n < 0:
+            raise RecordingFormatError(
+                f"{path}:{lineno}: {line.strip()!r} is no frame number; expected an integer >= 0"
+            )
+        out.add(n)
+    return out
+
+
 class ReplayWriter:
     """Writes frames, SLAM estimates and pose-graph updates of a run in the replay layout.
 

@@ -7,16 +7,21 @@ objects and pans the base, and drives between viewpoints on a grid path. Steerin
 operator's eyes would); the frames go into the memory with SLAM's estimated poses, keyframe flags and pose-graph
 updates, exactly as on the robot.
 
+Opt-in for the memory benchmark: a return pass (the viewpoints again in reverse order, then the start: SLAM
+closes loops on the places seen before, and the memory sees again where things were), and the scene's human, who
+relocates its target after the robot saw it (`TourConfig.relocations`). For each move the record keeps how many
+memory voxels stood at the old place (from the simulator's truth, for scoring) when it happened and at the end.
+
 Simplifications: paths keep 0.46 m of clearance (the base's circumscribed radius), so that the base may turn
 anywhere; passages narrower than 0.92 m (S3's tight spots, S4's doors) are not driven through, and what lies
-behind them is seen only from afar or not at all. The human never moves anything during a tour.
+behind them is seen only from afar or not at all. Without `relocations` the human never moves anything.
 """
 
 from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -24,14 +29,15 @@ import numpy as np
 
 from drivers.interfaces import CollisionStop, JointTrajectory
 from drivers.sim.geometry import Rect
+from drivers.sim.human import Relocation
 from drivers.sim.recording import ReplayWriter
-from drivers.sim.scene import HumanSpec
+from drivers.sim.scene import HumanSpec, Scene, load_scene
 from drivers.sim.simulator import Simulator, make_sim
 from drivers.sim.slam import SlamConfig
 from memory.config import MemoryConfig
 from memory.localizer.interfaces import ImageEncoder
 from memory.localizer.sim_models import RenderedFrames, normalise_label
-from memory.spatial_memory import SpatialMemory
+from memory.spatial_memory import RmpReport, SpatialMemory
 from skills.perception import integrate_frame, is_slam_frame
 
 # wrist pitch (joint 5, rad) → camera pitch below the horizon (deg), from the robot model at LOOK_AHEAD
@@ -53,8 +59,13 @@ class TourConfig:
         travel_record_s: one frame every this many seconds while driving between viewpoints.
         speed: driving speed (m/s).
         max_viewpoints: visit at most this many viewpoints (None: all).
-        slam_drift: scale of the SLAM model's odometry drift (1.0: the simulator's default, about 2 % of the
-            distance; the default 0.1 stands for the paper's converged LiDAR-inertial SLAM in a lab).
+        slam_drift: scale of the SLAM model's odometry drift and of its odometry slips (1.0: the simulator's
+            default, about 2 % of the distance; the default 0.1 stands for the paper's converged LiDAR-inertial
+            SLAM in a lab).
+        return_pass: after the last viewpoint, visit the viewpoints again in reverse order and end at the start,
+            facing as at the beginning (revisits: loop closures, and removal where something moved).
+        relocations: how many times the scene's human relocates its target (the scene's `human` block: its
+            target, delay and surfaces, in `after_seen` mode); 0: nobody moves anything.
     """
 
     width: int = 320
@@ -69,6 +80,8 @@ class TourConfig:
     speed: float = 0.6
     max_viewpoints: int | None = None
     slam_drift: float = 0.1
+    return_pass: bool = False
+    relocations: int = 0
 
 
 @dataclass
@@ -80,6 +93,51 @@ class Viewpoint:
     target: tuple[float, float, float]
     support: str
     objects: list[str]
+
+
+@dataclass
+class RelocationCheck:
+    """One move of the human and the memory's voxels at the old place (truth for scoring).
+
+    Attributes:
+        relocation: the move (true positions).
+        voxels_before: memory voxels at the old place when the move happened (the object as the memory saw it).
+        voxels_after: memory voxels there at the end of the tour (stale ones that removal did not clear).
+        voxels_new_place: memory voxels at the new place at the end of the tour.
+    """
+
+    relocation: Relocation
+    voxels_before: int
+    voxels_after: int = 0
+    voxels_new_place: int = 0
+
+
+def voxels_at(memory: SpatialMemory, centre: Sequence[float], extents: Sequence[float], margin: float) -> int:
+    """Memory voxels where an object stands or stood: above its support, within `margin` of its footprint.
+
+    The box spans the object's height, from 2 cm above its support's top (the support's own surface voxels stay
+    out) to one voxel above the object, and its horizontal half extent plus `margin` (room for the SLAM error of
+    the frames that saw it and for the voxel grid).
+
+    Args:
+        memory: the memory.
+        centre: the object's true centre (x, y, z).
+        extents: its true extents (x, y, z), upright.
+        margin: horizontal slack in metres.
+    """
+    if len(memory.voxels) == 0:
+        return 0
+    pos = memory.voxels.positions()
+    x, y, z = (float(v) for v in centre)
+    half_h = float(extents[2]) / 2.0
+    radius = max(float(extents[0]), float(extents[1])) / 2.0 + margin
+    bottom, top = z - half_h + 0.02, z + half_h + memory.config.voxel_size
+    inside = (np.hypot(pos[:, 0] - x, pos[:, 1] - y) <= radius) & (pos[:, 2] >= bottom) & (pos[:, 2] <= top)
+    return int(np.count_nonzero(inside))
+
+
+OLD_PLACE_MARGIN_M = 0.15
+"""Horizontal slack of the old-place check: the SLAM error of the frames that saw the object, plus a voxel."""
 
 
 @dataclass
@@ -96,6 +154,8 @@ class TourRecord:
         n_frames: frames recorded.
         seen_pixels: object name → pixels it covered over all recorded frames (what the tour showed).
         collisions: base collisions during the tour.
+        relocations: the human's moves, with the memory's voxels at the old place (scoring).
+        rmp: what each pose-graph update did to the tour's memory, in order.
     """
 
     scene: str
@@ -107,6 +167,16 @@ class TourRecord:
     n_frames: int = 0
     seen_pixels: dict[str, int] = field(default_factory=dict)
     collisions: int = 0
+    relocations: list[RelocationCheck] = field(default_factory=list)
+    rmp: list[RmpReport] = field(default_factory=list)
+
+    def check_relocations(self) -> None:
+        """Count the memory's voxels at the old and new place of every move (at the end of the tour)."""
+        for check in self.relocations:
+            move = check.relocation
+            extents = self.sim.scene.object(move.name).extents
+            check.voxels_after = voxels_at(self.memory, move.from_xyz, extents, OLD_PLACE_MARGIN_M)
+            check.voxels_new_place = voxels_at(self.memory, move.to_xyz, extents, OLD_PLACE_MARGIN_M)
 
 
 def instance_labels(sim: Simulator) -> dict[int, str]:
@@ -275,10 +345,11 @@ class TourDriver:
         can be keyframes, whose images the memory keeps. If the newest frame is not one, time runs on to the next.
         """
         sim, r = self.sim, self.r
+        self._note_relocations()
         slam = sim.robot.slam
         updates = slam.poll_updates()
         for upd in updates:
-            r.memory.apply_pose_graph_update(upd.poses)
+            r.rmp.append(r.memory.apply_pose_graph_update(upd.poses))
         if self.writer is not None:
             self.writer.add_updates(updates)
         frame = sim.robot.camera.latest_frame()
@@ -300,6 +371,14 @@ class TourDriver:
             label = self._labels.get(iid)
             if label is not None:
                 r.seen_pixels[label] = r.seen_pixels.get(label, 0) + int(n)
+
+    def _note_relocations(self) -> None:
+        """Remember the human's new moves with the memory's voxels at the old place (it moved out of view)."""
+        moves = self.sim.ground_truth.relocations()
+        for move in moves[len(self.r.relocations) :]:
+            extents = self.sim.scene.object(move.name).extents
+            before = voxels_at(self.r.memory, move.from_xyz, extents, OLD_PLACE_MARGIN_M)
+            self.r.relocations.append(RelocationCheck(move, before))
 
     # ------------------------------------------------------------ motion
     def _command(self, vx: float, vy: float, wz: float) -> bool:
@@ -389,6 +468,54 @@ class TourDriver:
         self.sim.robot.base.stop()
 
 
+def _tour_slam(cfg: TourConfig) -> SlamConfig:
+    """The SLAM model with its drift and slips scaled by `cfg.slam_drift`."""
+    base = SlamConfig()
+    k = cfg.slam_drift
+    return replace(
+        base,
+        trans_sigma_per_sqrt_m=base.trans_sigma_per_sqrt_m * k,
+        yaw_sigma_deg_per_sqrt_m=base.yaw_sigma_deg_per_sqrt_m * k,
+        rot_sigma_per_sqrt_rad=base.rot_sigma_per_sqrt_rad * k,
+        scale_sigma=base.scale_sigma * k,
+        slip_sigma_m=base.slip_sigma_m * k,
+        slip_sigma_deg=base.slip_sigma_deg * k,
+    )
+
+
+def _tour_human(scene: Scene, relocations: int) -> HumanSpec:
+    """The scene's human, moving its target `relocations` times after it was seen (nobody when 0)."""
+    if relocations <= 0:
+        return HumanSpec(mode="never")
+    h = scene.human
+    return HumanSpec(target=h.target, mode="after_seen", count=relocations, delay_s=h.delay_s, surfaces=h.surfaces)
+
+
+def _visit(driver: TourDriver, plan: FloorPlan, here: tuple[int, int], vp: Viewpoint) -> tuple[int, int] | None:
+    """Drive to a viewpoint, tilt the camera at its objects and pan; returns the cell reached (None: no path)."""
+    sim = driver.sim
+    path = plan.path(plan.nearest_free(*plan.centre(here)), plan.cell_of(vp.x, vp.y))
+    if not path:
+        return None
+    driver.drive(path)
+    p = sim.ground_truth.base_pose()
+    cam_h = 0.9
+    dist = max(0.3, math.hypot(vp.target[0] - p.x, vp.target[1] - p.y) - 0.3)
+    driver.set_pitch(_pitch_for(math.degrees(math.atan2(cam_h - vp.target[2], dist))))
+    driver.pan(math.atan2(vp.target[1] - p.y, vp.target[0] - p.x))
+    return plan.cell_of(p.x, p.y)
+
+
+def _return_to_start(driver: TourDriver, plan: FloorPlan, here: tuple[int, int], joint5: float) -> None:
+    """Drive back to the start and look as at the beginning (where SLAM's first keyframes were made)."""
+    sim = driver.sim
+    path = plan.path(plan.nearest_free(*plan.centre(here)), plan.start_cell)
+    if path:
+        driver.drive(path)
+    driver.set_pitch(joint5)
+    driver.pan(sim.scene.start.theta)
+
+
 def record_tour(
     scene: str,
     encoder_factory: Callable[[RenderedFrames], ImageEncoder],
@@ -402,22 +529,20 @@ def record_tour(
     Args:
         scene: "S1".."S4" or a scene path.
         encoder_factory: builds the image encoder from the rendered-frame store (the simulated encoder reads it).
-        seed: the simulator's seed (SLAM drift, depth noise).
+        seed: the simulator's seed (SLAM drift, depth noise, the human's choices).
         cfg: tour parameters.
         memory_config: the memory's configuration (its `feature_dim` must be the encoder's).
         log_dir: also write the recorded frames, SLAM poses and pose-graph updates there, in the replay layout
             (`dream-bt replay` reads it), with the true poses beside them.
+
+    Raises:
+        SceneError: the scene file is malformed.
+        ValueError: the scene's start pose collides with an obstacle.
     """
     cfg = cfg or TourConfig()
-    base = SlamConfig()
-    slam = replace(
-        base,
-        trans_sigma_per_sqrt_m=base.trans_sigma_per_sqrt_m * cfg.slam_drift,
-        yaw_sigma_deg_per_sqrt_m=base.yaw_sigma_deg_per_sqrt_m * cfg.slam_drift,
-        rot_sigma_per_sqrt_rad=base.rot_sigma_per_sqrt_rad * cfg.slam_drift,
-        scale_sigma=base.scale_sigma * cfg.slam_drift,
-    )
-    sim = make_sim(scene, seed=seed, width=cfg.width, height=cfg.height, human=HumanSpec(mode="never"), slam=slam)
+    world = load_scene(scene)
+    human = _tour_human(world, cfg.relocations)
+    sim = make_sim(world, seed=seed, width=cfg.width, height=cfg.height, human=human, slam=_tour_slam(cfg))
     frames = RenderedFrames(instance_labels(sim))
     encoder = encoder_factory(frames)
     mem_cfg = memory_config or MemoryConfig(feature_dim=encoder.dim)
@@ -428,22 +553,20 @@ def record_tour(
         vps = vps[: cfg.max_viewpoints]
     writer = ReplayWriter(log_dir, write_true_poses=True) if log_dir is not None else None
     driver = TourDriver(record, encoder, cfg, writer)
+    joint5 = float(sim.robot.arm.joint_state().positions[4])
     driver.record()
     here = plan.start_cell
-    cam_h = 0.9
     for vp in vps:
-        goal = plan.cell_of(vp.x, vp.y)
-        path = plan.path(plan.nearest_free(*plan.centre(here)), goal)
-        if not path:
-            continue
-        driver.drive(path)
-        p = sim.ground_truth.base_pose()
-        here = plan.cell_of(p.x, p.y)
-        dist = max(0.3, math.hypot(vp.target[0] - p.x, vp.target[1] - p.y) - 0.3)
-        down = math.degrees(math.atan2(cam_h - vp.target[2], dist))
-        driver.set_pitch(_pitch_for(down))
-        driver.pan(math.atan2(vp.target[1] - p.y, vp.target[0] - p.x))
-        record.viewpoints.append(vp)
+        reached = _visit(driver, plan, here, vp)
+        if reached is not None:
+            here = reached
+            record.viewpoints.append(vp)
+    if cfg.return_pass:
+        for vp in record.viewpoints[-2::-1]:
+            here = _visit(driver, plan, here, vp) or here
+        _return_to_start(driver, plan, here, joint5)
+        driver.record()  # the pose-graph updates of the last frames
     if writer is not None:
         writer.close()
+    record.check_relocations()
     return record

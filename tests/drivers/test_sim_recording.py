@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 from drivers.sim import make_sim
-from drivers.sim.recording import ReplayWriter
+from drivers.sim.recording import RecordingFormatError, ReplayWriter, read_keyframes
 from drivers.sim.scene import HumanSpec
 
 
@@ -66,3 +66,15 @@ def test_the_memory_reader_reads_it(tmp_path: Path) -> None:
     assert np.allclose(fr.pose, np.loadtxt(tmp_path / "frames" / "frame-000003.pose.txt"), atol=1e-6)
     graph = logformat.read_pose_graph(tmp_path / "pose-graph.jsonl")
     assert graph and all(u.after_frame < 10 for u in graph)
+
+
+def test_keyframes_read_back_and_a_bad_line_names_its_place(tmp_path: Path) -> None:
+    good = tmp_path / "keyframes.txt"
+    good.write_text("0\n3\n\n7\n")
+    assert read_keyframes(good) == {0, 3, 7}
+    bad = tmp_path / "bad.txt"
+    bad.write_text("0\nthree\n")
+    with pytest.raises(RecordingFormatError, match=r"bad.txt:2: 'three' is no frame number; expected an integer"):
+        read_keyframes(bad)
+    with pytest.raises(RecordingFormatError, match="cannot be read"):
+        read_keyframes(tmp_path / "missing.txt")
