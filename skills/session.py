@@ -100,10 +100,19 @@ class SimSession:
         self.perception.update()
 
     def stop(self, reason: str) -> None:
-        """Stop every device that can move."""
-        self.robot.base.stop()
-        self.robot.arm.stop()
-        self.robot.gripper.stop()
+        """Stop every device that can move; one that fails to stop does not keep the others moving.
+
+        Raises:
+            RuntimeError: naming each device that failed to stop (after all were told to).
+        """
+        failures = []
+        for name in ("base", "arm", "gripper"):
+            try:
+                getattr(self.robot, name).stop()
+            except Exception as exc:
+                failures.append(f"the {name} ({type(exc).__name__}: {exc})")
+        if failures:
+            raise RuntimeError(f"could not stop {', '.join(failures)}")
 
     def save_map(self, path: Path, scale: int = 4) -> bool:
         """Draw the memory's 2D map (obstacle dark, navigable light, frontier blue, unknown grey) as a PNG.

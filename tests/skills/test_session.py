@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from types import SimpleNamespace
 
+import pytest
 from cli_helpers import run_cli, write_skill_rules  # type: ignore[import-not-found]
 from py_trees.common import Status
 
@@ -105,3 +107,24 @@ def test_a_bad_scene_is_reported_at_its_line(tmp_path: Path, repo_root: Path) ->
     )
     assert result.returncode == 2
     assert result.stderr.startswith(f"{scene}:") and "Traceback" not in result.stderr
+
+
+def test_a_device_that_fails_to_stop_does_not_keep_the_others_moving() -> None:
+    stopped: list[str] = []
+
+    class Jammed:
+        def stop(self) -> None:
+            raise OSError("the base controller does not answer")
+
+    class Recorder:
+        def __init__(self, name: str) -> None:
+            self.name = name
+
+        def stop(self) -> None:
+            stopped.append(self.name)
+
+    robot = SimpleNamespace(base=Jammed(), arm=Recorder("arm"), gripper=Recorder("gripper"))
+    session = SimSession(SimpleNamespace(robot=robot), None, None, None)  # type: ignore[arg-type]
+    with pytest.raises(RuntimeError, match=r"the base \(OSError: the base controller does not answer\)"):
+        session.stop("test")
+    assert stopped == ["arm", "gripper"]
