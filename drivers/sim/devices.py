@@ -1,10 +1,15 @@
 """The simulator's devices: the ``drivers.interfaces`` protocols (base, arm, gripper, camera, SLAM, clock) as thin
-facades over one :class:`~drivers.sim.simulator.Simulator`, and its ground truth (for scoring, never for skills).
+facades over one simulator, and its ground truth (for scoring, never for skills).
+
+The facades know the simulator only through :class:`SimulatorCore`, the members they use, which
+:class:`~drivers.sim.simulator.Simulator` satisfies: this module does not import `drivers.sim.simulator` (which
+builds the facades), so the two modules do not import each other.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -14,7 +19,6 @@ from drivers.interfaces import (
     CameraIntrinsics,
     JointState,
     JointTrajectory,
-    MotionState,
     MotionStatus,
     Pose2D,
     PoseGraphUpdate,
@@ -23,12 +27,101 @@ from drivers.interfaces import (
     SlamEstimate,
     Twist2D,
 )
+from drivers.sim.human import Human, Relocation
+from drivers.sim.slam import SlamModel
+from drivers.sim.world import World
 
-if TYPE_CHECKING:
-    from drivers.sim.human import Relocation
-    from drivers.sim.simulator import SimEvent, Simulator
+if TYPE_CHECKING:  # only for annotations: the renderer loads Open3D
+    from drivers.sim.render import RenderResult
 
 FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SimEvent:
+    """Something the simulator did that a test or a score may want to know (ground truth)."""
+
+    time: float
+    kind: str  # "base_collision", "arm_collision", "grasp", "grasp_failed", "release", "relocation"
+    detail: str
+
+
+class DeviceRates(Protocol):
+    """The configuration the facades report (`SimConfig` satisfies it)."""
+
+    @property
+    def base_limits(self) -> BaseLimits: ...
+
+    @property
+    def camera_hz(self) -> float: ...
+
+
+class SimulatorCore(Protocol):
+    """What the facades and the ground truth use of the simulator (`drivers.sim.simulator.Simulator`).
+
+    Commands change the simulator's state at once; the world advances only in the simulator's `step`.
+    """
+
+    @property
+    def time(self) -> float: ...
+
+    @property
+    def cfg(self) -> DeviceRates: ...
+
+    @property
+    def intrinsics(self) -> CameraIntrinsics: ...
+
+    @property
+    def slam(self) -> SlamModel: ...
+
+    @property
+    def world(self) -> World: ...
+
+    @property
+    def human(self) -> Human: ...
+
+    @property
+    def events(self) -> list[SimEvent]: ...
+
+    @property
+    def joint_names(self) -> tuple[str, ...]: ...
+
+    @property
+    def gripper_range(self) -> tuple[float, float]: ...
+
+    def command_base(self, vx: float, vy: float, wz: float) -> None: ...
+
+    def stop_base(self) -> None: ...
+
+    def base_velocity(self) -> Twist2D: ...
+
+    def base_status(self) -> MotionStatus: ...
+
+    def arm_state(self) -> JointState: ...
+
+    def execute_arm(self, traj: JointTrajectory) -> None: ...
+
+    def stop_arm(self) -> None: ...
+
+    def arm_status(self) -> MotionStatus: ...
+
+    def move_gripper(self, width: float) -> None: ...
+
+    def stop_gripper(self) -> None: ...
+
+    def gripper_width(self) -> float: ...
+
+    def gripper_status(self) -> MotionStatus: ...
+
+    def latest_frame(self) -> RGBDFrame: ...
+
+    def render_capture(self, frame_id: int) -> tuple[RenderResult, NDArray[np.float32]]: ...
+
+    def true_base_pose(self) -> Pose2D: ...
+
+    def true_camera_pose(self, frame_id: int | None = None) -> FloatArray: ...
+
+    def held_object(self) -> str | None: ...
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -39,7 +132,7 @@ FloatArray = NDArray[np.float64]
 class SimClock:
     """Robot time of the simulator."""
 
-    def __init__(self, sim: Simulator) -> None:
+    def __init__(self, sim: SimulatorCore) -> None:
         self._sim = sim
 
     def now(self) -> float:
@@ -49,7 +142,7 @@ class SimClock:
 class SimBase:
     """The simulated Ranger Mini: omnidirectional, acceleration-limited, stopped by furniture."""
 
-    def __init__(self, sim: Simulator) -> None:
+    def __init__(self, sim: SimulatorCore) -> None:
         self._sim = sim
 
     @property
@@ -57,91 +150,74 @@ class SimBase:
         return self._sim.cfg.base_limits
 
     def set_velocity(self, vx: float, vy: float, wz: float) -> None:
-        s = self._sim
-        if s._base_fault is not None:
-            err, s._base_fault = s._base_fault, None
-            raise err
-        s._base_cmd = np.array([vx, vy, wz], dtype=float)
-        s._base_cmd_time = s.time
-        if any((vx, vy, wz)):
-            s._base_status = MotionStatus(MotionState.RUNNING)
+        self._sim.command_base(vx, vy, wz)
 
     def stop(self) -> None:
-        s = self._sim
-        s._base_cmd = np.zeros(3)
-        s._base_vel = np.zeros(3)
-        if s._base_status.state is MotionState.RUNNING:
-            s._base_status = MotionStatus(MotionState.STOPPED)
+        self._sim.stop_base()
 
     def odometry(self) -> Pose2D:
         return self._sim.slam.odom
 
     def velocity(self) -> Twist2D:
-        v = self._sim._base_vel
-        return Twist2D(float(v[0]), float(v[1]), float(v[2]))
+        return self._sim.base_velocity()
 
     def status(self) -> MotionStatus:
-        return self._sim._base_status
+        return self._sim.base_status()
 
 
 class SimArm:
     """The simulated xArm6: follows trajectories exactly, stops before hitting furniture."""
 
-    def __init__(self, sim: Simulator) -> None:
+    def __init__(self, sim: SimulatorCore) -> None:
         self._sim = sim
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        return tuple(self._sim.model.joint_names)
+        return self._sim.joint_names
 
     def joint_state(self) -> JointState:
-        s = self._sim
-        return JointState(self.joint_names, s._q.copy(), s._qd.copy(), s.time)
+        return self._sim.arm_state()
 
     def execute(self, trajectory: JointTrajectory) -> None:
-        self._sim._arm_execute(trajectory)
+        self._sim.execute_arm(trajectory)
 
     def stop(self) -> None:
-        self._sim._arm_stop()
+        self._sim.stop_arm()
 
     def status(self) -> MotionStatus:
-        return self._sim._arm_status
+        return self._sim.arm_status()
 
 
 class SimGripper:
     """The simulated xArm gripper: 0 to 86 mm at 0.1 m/s; closing stalls on an object it holds."""
 
-    def __init__(self, sim: Simulator) -> None:
+    def __init__(self, sim: SimulatorCore) -> None:
         self._sim = sim
 
     @property
     def range_m(self) -> tuple[float, float]:
-        lo, hi = self._sim._grip_range
-        return (lo, hi)
+        return self._sim.gripper_range
 
     def open(self) -> None:
-        self._sim._gripper_move(self._sim._grip_range[1])
+        self._sim.move_gripper(self._sim.gripper_range[1])
 
     def move_to(self, width_m: float) -> None:
-        self._sim._gripper_move(width_m)
+        self._sim.move_gripper(width_m)
 
     def width(self) -> float:
-        return float(self._sim._grip_w)
+        return self._sim.gripper_width()
 
     def stop(self) -> None:
-        s = self._sim
-        s._grip_target = s._grip_w
-        if s._grip_status.state is MotionState.RUNNING:
-            s._grip_status = MotionStatus(MotionState.STOPPED)
+        self._sim.stop_gripper()
 
     def status(self) -> MotionStatus:
-        return self._sim._grip_status
+        return self._sim.gripper_status()
 
 
 class SimCamera:
     """The simulated D435i on the wrist: 15 Hz, 640x480, D435i-like depth errors."""
 
-    def __init__(self, sim: Simulator) -> None:
+    def __init__(self, sim: SimulatorCore) -> None:
         self._sim = sim
 
     @property
@@ -159,7 +235,7 @@ class SimCamera:
 class SimSlam:
     """The simulated SLAM backend: drifting estimates, keyframes, local corrections and loop closures."""
 
-    def __init__(self, sim: Simulator) -> None:
+    def __init__(self, sim: SimulatorCore) -> None:
         self._sim = sim
 
     def estimate(self, frame_id: int) -> SlamEstimate:
@@ -181,25 +257,20 @@ class SimSlam:
 class GroundTruth:
     """The simulator's truth, for the simulated perception models and for scoring; never for the skills."""
 
-    def __init__(self, sim: Simulator) -> None:
+    def __init__(self, sim: SimulatorCore) -> None:
         self._sim = sim
 
     def base_pose(self) -> Pose2D:
         """The true base pose in the world (= map) frame."""
-        return self._sim._base_pose
+        return self._sim.true_base_pose()
 
     def camera_pose(self, frame_id: int | None = None) -> FloatArray:
-        """The true camera-to-world pose now, or of a kept frame."""
-        s = self._sim
-        if frame_id is None:
-            return s.T_world_base() @ s.T_base_camera()
-        cap = s._captures.get(frame_id)
-        if cap is not None:
-            return cap.T_world_base @ cap.T_base_camera
-        kf = s.slam.true_camera_pose(frame_id)
-        if kf is None:
-            raise KeyError(frame_id)
-        return kf
+        """The true camera-to-world pose now, or of a kept frame or a keyframe.
+
+        Raises:
+            KeyError: the frame is neither kept nor a keyframe.
+        """
+        return self._sim.true_camera_pose(frame_id)
 
     def object_pose(self, name: str) -> FloatArray:
         """The true 4x4 world pose of an object's centre."""
@@ -215,7 +286,7 @@ class GroundTruth:
 
     def held_object(self) -> str | None:
         """The name of the object in the gripper, if any."""
-        return self._sim._held
+        return self._sim.held_object()
 
     def instances(self) -> dict[int, str]:
         """Instance id -> entity name (floor, walls, furniture, objects, containers)."""
@@ -239,4 +310,4 @@ class GroundTruth:
 
     def base_position_error(self) -> float:
         """Distance between SLAM's current base estimate and the truth (m)."""
-        return self._sim.slam.base_estimate().distance_to(self._sim._base_pose)
+        return self._sim.slam.base_estimate().distance_to(self._sim.true_base_pose())

@@ -32,6 +32,7 @@ from drivers.interfaces import (
     D435I_640X480,
     BaseLimits,
     CollisionStop,
+    JointState,
     JointTrajectory,
     MotionState,
     MotionStatus,
@@ -39,10 +40,20 @@ from drivers.interfaces import (
     RGBDFrame,
     Robot,
     SensorDropout,
+    Twist2D,
     Unreachable,
 )
 from drivers.sim.depth_noise import DepthNoiseConfig, apply_depth_noise
-from drivers.sim.devices import GroundTruth, SimArm, SimBase, SimCamera, SimClock, SimGripper, SimSlam
+from drivers.sim.devices import (
+    GroundTruth,
+    SimArm,
+    SimBase,
+    SimCamera,
+    SimClock,
+    SimEvent,
+    SimGripper,
+    SimSlam,
+)
 from drivers.sim.geometry import Rect, rects_overlap
 from drivers.sim.human import Human
 from drivers.sim.render import Layout, Renderer, RenderResult
@@ -102,15 +113,6 @@ class SimConfig:
     camera_dropout_prob: float = 0.0
     stream_timeout_s: float = 0.5
     frames_kept: int = 8
-
-
-@dataclass(frozen=True)
-class SimEvent:
-    """Something the simulator did that a test or a score may want to know (ground truth)."""
-
-    time: float
-    kind: str  # "base_collision", "arm_collision", "grasp", "grasp_failed", "release", "relocation"
-    detail: str
 
 
 @dataclass
@@ -254,7 +256,89 @@ class Simulator:
         while self._next_frame / self.cfg.camera_hz <= self.time + 1e-9:
             self._capture()
 
+    # ------------------------------------------------------------------ device state (what the facades read)
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The arm's joint names."""
+        return tuple(self.model.joint_names)
+
+    @property
+    def gripper_range(self) -> tuple[float, float]:
+        """The fingers' opening range (m)."""
+        lo, hi = self._grip_range
+        return (lo, hi)
+
+    def base_velocity(self) -> Twist2D:
+        """The base's current (true) velocity."""
+        v = self._base_vel
+        return Twist2D(float(v[0]), float(v[1]), float(v[2]))
+
+    def base_status(self) -> MotionStatus:
+        """The base's motion status."""
+        return self._base_status
+
+    def arm_state(self) -> JointState:
+        """The arm's joint positions and velocities now."""
+        return JointState(self.joint_names, self._q.copy(), self._qd.copy(), self.time)
+
+    def arm_status(self) -> MotionStatus:
+        """The arm's motion status."""
+        return self._arm_status
+
+    def gripper_width(self) -> float:
+        """The fingers' opening now (m)."""
+        return float(self._grip_w)
+
+    def gripper_status(self) -> MotionStatus:
+        """The gripper's motion status."""
+        return self._grip_status
+
+    def true_base_pose(self) -> Pose2D:
+        """The true base pose in the world frame (ground truth)."""
+        return self._base_pose
+
+    def held_object(self) -> str | None:
+        """The name of the object in the gripper, if any (ground truth)."""
+        return self._held
+
+    def true_camera_pose(self, frame_id: int | None = None) -> FloatArray:
+        """The true camera-to-world pose now, or of a kept frame or a SLAM keyframe (ground truth).
+
+        Raises:
+            KeyError: the frame is neither kept nor a keyframe.
+        """
+        if frame_id is None:
+            return self.T_world_base() @ self.T_base_camera()
+        cap = self._captures.get(frame_id)
+        if cap is not None:
+            return cap.T_world_base @ cap.T_base_camera
+        kf = self.slam.true_camera_pose(frame_id)
+        if kf is None:
+            raise KeyError(frame_id)
+        return kf
+
     # ------------------------------------------------------------------ base
+    def command_base(self, vx: float, vy: float, wz: float) -> None:
+        """A velocity command (`SimBase.set_velocity`).
+
+        Raises:
+            CollisionStop: the base touched something since the last command (raised once).
+        """
+        if self._base_fault is not None:
+            err, self._base_fault = self._base_fault, None
+            raise err
+        self._base_cmd = np.array([vx, vy, wz], dtype=float)
+        self._base_cmd_time = self.time
+        if any((vx, vy, wz)):
+            self._base_status = MotionStatus(MotionState.RUNNING)
+
+    def stop_base(self) -> None:
+        """Stop the base at once."""
+        self._base_cmd = np.zeros(3)
+        self._base_vel = np.zeros(3)
+        if self._base_status.state is MotionState.RUNNING:
+            self._base_status = MotionStatus(MotionState.STOPPED)
+
     def _footprint_collides(self, pose: Pose2D) -> str | None:
         fx, fy = self.model.footprint
         me = Rect(pose.x, pose.y, fx / 2, fy / 2, pose.theta)
@@ -335,7 +419,14 @@ class Simulator:
             self._qd = np.zeros_like(self._q)
             self._arm_status = MotionStatus(MotionState.SUCCEEDED)
 
-    def _arm_execute(self, traj: JointTrajectory) -> None:
+    def execute_arm(self, traj: JointTrajectory) -> None:
+        """Start a joint trajectory (`SimArm.execute`).
+
+        Raises:
+            ValueError: the trajectory has another number of joints than the arm.
+            Unreachable: a point is outside the joint limits, it does not start at the current state, or it is
+                faster than the velocity limits.
+        """
         n = len(self.model.joint_names)
         if traj.positions.shape[1] != n:
             raise ValueError(f"the trajectory has {traj.positions.shape[1]} joints; the arm has {n}")
@@ -359,7 +450,8 @@ class Simulator:
         self._traj_t = 0.0
         self._arm_status = MotionStatus(MotionState.RUNNING)
 
-    def _arm_stop(self) -> None:
+    def stop_arm(self) -> None:
+        """Stop the arm where it is."""
         if self._traj is not None:
             self._traj = None
             self._arm_status = MotionStatus(MotionState.STOPPED)
@@ -419,6 +511,12 @@ class Simulator:
         if best is None:
             return None, why, None
         return best
+
+    def stop_gripper(self) -> None:
+        """Stop the fingers where they are."""
+        self._grip_target = self._grip_w
+        if self._grip_status.state is MotionState.RUNNING:
+            self._grip_status = MotionStatus(MotionState.STOPPED)
 
     def _step_gripper(self, dt: float) -> None:
         if self._grip_status.state is not MotionState.RUNNING:
@@ -485,7 +583,12 @@ class Simulator:
         self.world.move_object(name, pose_xyz_yaw(float(x), float(y), support_z + st.spec.extents[2] / 2, yaw), support)
         self.events.append(SimEvent(self.time, "release", f"{name} -> {support}"))
 
-    def _gripper_move(self, width: float) -> None:
+    def move_gripper(self, width: float) -> None:
+        """Open or close the fingers towards `width` (m).
+
+        Raises:
+            ValueError: the width is outside the gripper's range.
+        """
         lo, hi = self._grip_range
         if not (lo - 1e-9 <= width <= hi + 1e-9):
             raise ValueError(f"gripper width {width} m is outside [{lo}, {hi}]")
