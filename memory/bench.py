@@ -6,6 +6,11 @@ and added to both memories (the encoder, a fixed random projection of colour to 
 timed). Then a third memory holds 100 keyframes spread over the log, and a pose-graph update that moves every
 keyframe by 0.15 m and 3° must take the global-reintegration branch; its time is measured.
 
+With `--posegraph FILE` (the replay's pose-graph format, docs/memory.md) both memories take its updates on the way,
+and the table counts the RMP refreshes of each branch and their time. `--laps N` replays there and back N times
+(e.g. 2 laps of redkitchen-300 for a footprint after 1,000 frames, with `--max-replayed 1000`). `--repair` runs the
+map-repair experiment of `memory.repair` instead.
+
 Without LOG_DIR, a synthetic tour (`memory.synthetic`: a rendered room, one lap, one box moved half-way) is
 written to a temporary folder and used; the simulator of drivers/sim will replace it as the default log.
 """
@@ -26,8 +31,16 @@ import torch
 
 from memory.config import MemoryConfig
 from memory.features import RandomColourProjection
-from memory.logformat import LogFormatError, LogReader
-from memory.replay import MB, ReplayStats, add_replay_tuning_arguments, frame_selection, process_rss, replay
+from memory.logformat import LogFormatError, LogReader, PoseGraphUpdate, read_pose_graph
+from memory.replay import (
+    MB,
+    ReplayStats,
+    add_replay_tuning_arguments,
+    format_rmp_counts,
+    frame_selection,
+    process_rss,
+    replay,
+)
 from memory.rmp import RmpBranch
 from memory.spatial_memory import SpatialMemory
 
@@ -41,6 +54,12 @@ def add_bench_memory_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-return", action="store_true", help="replay only forwards (no revisiting pass)")
     parser.add_argument("--keyframes", type=int, default=100, help="keyframes for the reintegration test (100)")
     parser.add_argument("--tour-frames", type=int, default=300, help="frames of the synthetic tour (300)")
+    parser.add_argument(
+        "--posegraph", type=Path, default=None, help="pose-graph JSON-lines file applied during the replay"
+    )
+    parser.add_argument("--laps", type=int, default=1, help="replay there and back this many times (default: 1)")
+    parser.add_argument("--max-replayed", type=int, default=None, help="stop after this many replayed frames")
+    parser.add_argument("--repair", action="store_true", help="run the map-repair experiment (memory.repair) instead")
     add_replay_tuning_arguments(parser)
 
 
@@ -95,8 +114,8 @@ def format_table(result: dict[str, Any]) -> str:
     """The README table (markdown) and the three headline figures."""
     rows = [
         "| preset | frames | update median (ms) | p95 (ms) | footprint after pass 1 (MB) | footprint at end (MB) "
-        "| growth in return pass | voxels | observations | keyframes |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| growth in return pass | voxels | observations | keyframes | RMP refreshes (total time) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name in ("dream", "dynamem"):
         s = result["presets"][name]
@@ -104,7 +123,7 @@ def format_table(result: dict[str, Any]) -> str:
         rows.append(
             f"| {name} | {s['frames']} | {s['update_ms']['median']:.1f} | {s['update_ms']['p95']:.1f} "
             f"| {fp['after_first_pass']:.1f} | {fp['final']:.1f} | {fp['return_growth_pct']:+.1f} % "
-            f"| {s['voxels']} | {s['observations']} | {s['keyframes']} |"
+            f"| {s['voxels']} | {s['observations']} | {s['keyframes']} | {format_rmp_counts(s['rmp'])} |"
         )
     r = result["ratio"]
     g = result["reintegration"]
@@ -133,14 +152,30 @@ def run_bench_memory(args: argparse.Namespace) -> int:
             else:
                 log_dir = args.log_dir
             log = LogReader(log_dir)
-            frames = frame_selection(log, 0, args.every, args.max_frames)
+            frames = frame_selection(log, None, args.every, args.max_frames)
+            graph: list[PoseGraphUpdate] = read_pose_graph(args.posegraph) if args.posegraph else []
+            if args.laps < 1:
+                raise ValueError(f"--laps is {args.laps}; expected a positive integer")
         except (LogFormatError, ValueError) as exc:
             print(f"dream-bt bench memory: {exc}", file=sys.stderr)
             return 2
-        sequence = frames if args.no_return else frames + frames[::-1][1:]
+        if args.repair:
+            return _run_repair(log, frames, args)
+        lap = frames if args.no_return else frames + frames[::-1][1:]
+        sequence = lap + [f for _ in range(args.laps - 1) for f in (lap[1:] if lap[0] == lap[-1] else lap)]
+        sequence = sequence[: args.max_replayed] if args.max_replayed is not None else sequence
         start = time.perf_counter()
         configs = [MemoryConfig.preset(p, depth_stride=args.depth_stride) for p in ("dream", "dynamem")]
-        stats = replay(log, ["dream", "dynamem"], configs=configs, frames=sequence, progress=not args.no_progress)
+        stats = replay(
+            log,
+            ["dream", "dynamem"],
+            configs=configs,
+            frames=sequence,
+            pose_graph=graph,
+            progress=not args.no_progress,
+        )
+        for problem in stats[0].pose_graph_problems:
+            print(f"dream-bt bench memory: warning: {args.posegraph}: {problem}", file=sys.stderr)
         presets = summarise(stats, len(frames) - 1)
         reint = reintegration_benchmark(log, args.keyframes, depth_stride=args.depth_stride)
         elapsed = time.perf_counter() - start
@@ -162,6 +197,24 @@ def run_bench_memory(args: argparse.Namespace) -> int:
         "load_average": _load_average(),
     }
     print(format_table(result))
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=1))
+    return 0
+
+
+def _run_repair(log: LogReader, frames: list[int], args: argparse.Namespace) -> int:
+    """`--repair`: the map-repair experiment on the selected frames (see `memory.repair`)."""
+    from memory.repair import SlipExperiment, format_slip_result, run_slip_experiment
+
+    exp = SlipExperiment(frames=tuple(frames))
+    cfg = MemoryConfig.preset("dream", depth_stride=args.depth_stride)
+    start = time.perf_counter()
+    result = run_slip_experiment(log, exp, cfg)
+    result["wall_s"] = round(time.perf_counter() - start, 1)
+    result["load_average"] = _load_average()
+    print(format_slip_result(result))
+    print(f"load average at the end: {' '.join(f'{x:.1f}' for x in result['load_average'])}")
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(result, indent=1))

@@ -7,7 +7,8 @@ A log directory:
     LOG_DIR/frames/frame-NNNNNN.depth.png  16-bit depth in millimetres; 0 and 65535 mean no depth
     LOG_DIR/frames/frame-NNNNNN.pose.txt   4x4 camera-to-world, metres, OpenCV camera axes
 
-Frame numbers start at 0 and have no gaps; the frame number is the observation id. Optional:
+Frame numbers have no gaps; they usually start at 0, but a segment of a longer sequence may start later (the
+first number found is the first frame); the frame number is the observation id. Optional:
 `LOG_DIR/timestamps.txt` (one time in seconds per frame; default frame / fps).
 
 A pose-graph file has one JSON object per line (blank lines and lines starting with `#` are skipped):
@@ -97,14 +98,21 @@ class LogReader:
         frames = self.root / "frames"
         if not frames.is_dir():
             raise LogFormatError(frames, None, "is missing", "a frames/ folder with frame-NNNNNN.* files")
+        numbers = []
+        for path in frames.glob("frame-*.pose.txt"):
+            digits = path.name[len("frame-") : -len(".pose.txt")]
+            if digits.isdigit():
+                numbers.append(int(digits))
+        if not numbers:
+            raise LogFormatError(frames, None, "holds no frame-NNNNNN.pose.txt", "frames numbered without gaps")
+        self.first = min(numbers)
         n = 0
-        while (frames / f"frame-{n:06d}.pose.txt").exists():
+        while (frames / f"frame-{self.first + n:06d}.pose.txt").exists():
             n += 1
-        if n == 0:
-            raise LogFormatError(frames, None, "holds no frame-000000.pose.txt", "frames numbered from 000000")
         self.n_frames = n
         self._frames = frames
-        self.timestamps = np.arange(n) / float(fps)
+        # a segment's time starts at its first frame's number (frame / fps), as in the whole sequence
+        self.timestamps = (self.first + np.arange(n)) / float(fps)
         ts = self.root / "timestamps.txt"
         if ts.exists():
             vals = read_matrix(ts, n, 1)[:, 0] if n else np.zeros(0)
@@ -112,6 +120,20 @@ class LogReader:
 
     def __len__(self) -> int:
         return self.n_frames
+
+    @property
+    def frame_numbers(self) -> range:
+        """The frame numbers of the log, in order (from `first`, without gaps)."""
+        return range(self.first, self.first + self.n_frames)
+
+    @property
+    def last(self) -> int:
+        """The last frame number."""
+        return self.first + self.n_frames - 1
+
+    def timestamp(self, index: int) -> float:
+        """The time of frame `index` in seconds."""
+        return float(self.timestamps[index - self.first])
 
     def path(self, index: int, kind: str) -> Path:
         """The file of frame `index` of kind "pose.txt", "depth.png", "color.jpg" or "color.png"."""
@@ -141,12 +163,10 @@ class LogReader:
         depth[raw == 65535] = 0.0
         if depth.shape != bgr.shape[:2]:
             raise LogFormatError(dpath, None, f"is {depth.shape} but the colour is {bgr.shape[:2]}", "equal sizes")
-        return LogFrame(
-            index, cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), depth, self.pose(index), float(self.timestamps[index])
-        )
+        return LogFrame(index, cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), depth, self.pose(index), self.timestamp(index))
 
     def __iter__(self) -> Iterator[LogFrame]:
-        for i in range(self.n_frames):
+        for i in self.frame_numbers:
             yield self.frame(i)
 
 

@@ -134,6 +134,7 @@ class ObservationStore:
         self._bytes = 0
         self._n_keyframes = 0
         self.pruned: list[int] = []  # ids pruned since the last `take_pruned`
+        self.newest_pruned_time = -np.inf  # the latest time of any pruned observation
 
     def __len__(self) -> int:
         return len(self._obs)
@@ -204,6 +205,7 @@ class ObservationStore:
         self._bytes -= obs.nbytes()
         self._n_keyframes -= int(obs.is_keyframe)
         self.pruned.append(obs_id)
+        self.newest_pruned_time = max(self.newest_pruned_time, obs.timestamp)
 
     def _prune(self) -> None:
         cfg = self.config

@@ -81,19 +81,15 @@ class Reintegrator:
             witnesses: later stored observations with depth that are not rebuilt (their pose stands).
             reset: clear the map first (global reintegration) instead of taking the targets out.
         """
-        before = self.removals.table()
         if reset:
             self.voxels.clear()
         else:
-            for obs in targets:
-                old = self.stored_frame(obs, obs.pose, obs.features)
-                if old is not None:
-                    self.voxels.unmerge(old.subset(~before.removed_after(old.keys, obs.timestamp)))
+            self._take_out(targets)
         self.removals.drop({o.obs_id for o in targets})
         kept = self.removals.table()
         order = sorted(targets, key=lambda o: o.obs_id)
         later = sorted(witnesses, key=lambda o: o.obs_id)
-        touched = np.zeros(0, np.int64)
+        touched: list[np.ndarray] = []  # keys merged so far (a witness looks only at their voxels)
         size = max((o.features.shape[0] * o.features.shape[1] for o in order if o.features is not None), default=0)
         buffers = [np.empty((size, self.config.feature_dim), np.float32) for _ in range(3)]  # merging + two ahead
         with ThreadPoolExecutor(max_workers=1) as pool:
@@ -112,9 +108,42 @@ class Reintegrator:
                     w += 1
                 if ready is not None:
                     self._put_back(ready)
-                    touched = np.union1d(touched, ready[2].keys)
+                    touched.append(ready[2].keys)
             for witness in later[w:]:
                 self._witness(witness, touched)
+
+    def _take_out(self, targets: list[Observation]) -> None:
+        """Step 1 of a refresh: each target out at its integration pose, then the voxels whose latest evidence was
+        a target get, as their latest time, a bound on what is left in them.
+
+        The bound is the time of the newest observation that is not rebuilt and is older than that target
+        (stored, or the newest pruned one): the evidence left is at most that recent, so a rebuilt observation
+        newer than it may remove the voxel, as it did when it was first added.
+        """
+        before = self.removals.table()
+        keys = []
+        for obs in targets:
+            old = self.stored_frame(obs, obs.pose, obs.features)
+            if old is not None:
+                old = old.subset(~before.removed_after(old.keys, obs.timestamp))
+                self.voxels.unmerge(old)
+                keys.append(old.keys)
+        if not keys:
+            return
+        _, slots = self.voxels.lookup(np.unique(np.concatenate(keys)))
+        ids = {o.obs_id for o in targets}
+        latest = self.voxels.image_ids(slots)
+        stale = np.isin(latest, np.fromiter(ids, np.int64, len(ids)))
+        slots, latest = slots[stale], latest[stale]
+        if slots.size == 0:
+            return
+        others = np.array([o.timestamp for o in self.observations if o.obs_id not in ids])
+        others = np.sort(np.append(others, self.observations.newest_pruned_time))
+        target_time = {o.obs_id: o.timestamp for o in targets}
+        t_latest = np.array([target_time[i] for i in latest.tolist()])
+        below = np.searchsorted(others, t_latest, side="left") - 1  # the newest other strictly older
+        bound = np.where(below >= 0, others[np.maximum(below, 0)], -np.inf)
+        self.voxels.set_latest(slots, bound, np.full(slots.size, -1, np.int64))
 
     def _prepare(self, obs: Observation, pose: np.ndarray, buffer: np.ndarray, kept: RemovalTable) -> Prepared | None:
         """Decode an observation and voxelise it at `pose` (independent of the map: runs in the helper thread).
@@ -162,14 +191,15 @@ class Reintegrator:
         self.voxels.merge(frame, obs.obs_id, obs.is_keyframe, obs.timestamp)
         self.observations.set_pose(obs.obs_id, pose)
 
-    def _witness(self, obs: Observation, touched: np.ndarray) -> None:
+    def _witness(self, obs: Observation, touched: list[np.ndarray]) -> None:
         """A later observation's removal, re-run on the voxels the rebuild touched so far (older evidence only)."""
-        if touched.size == 0:
+        if not touched:
             return
         depth = obs.decode_depth_strided()
         if depth is None:
             return
-        _, slots = self.voxels.lookup(touched)
+        _, found = self.voxels.lookup(np.concatenate(touched))
+        slots = np.unique(found)  # a voxel several rebuilt frames touched is tested once
         cfg = self.config
         removed = self.voxels.removal_slots(
             depth,

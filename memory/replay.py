@@ -29,6 +29,7 @@ import torch
 from memory.config import PRESETS, MemoryConfig, MemoryConfigError
 from memory.features import FeatureSource, RandomColourProjection
 from memory.logformat import LogFormatError, LogReader, PoseGraphUpdate, read_pose_graph
+from memory.rmp import RmpBranch
 from memory.spatial_memory import RmpReport, SpatialMemory
 
 MB = 1e6
@@ -88,6 +89,7 @@ class ReplayStats:
     footprint_b: list[int] = field(default_factory=list)
     voxels: list[int] = field(default_factory=list)
     updates: list[dict[str, Any]] = field(default_factory=list)
+    pose_graph_problems: list[str] = field(default_factory=list)
 
     def record_update(self, after_frame: int, report: RmpReport) -> None:
         """Remember what a pose-graph update did."""
@@ -98,9 +100,18 @@ class ReplayStats:
                 "keyframes": report.decision.n_keyframes,
                 "inconsistent": len(report.decision.inconsistent),
                 "reintegrated": report.n_reintegrated,
+                "intermediate": report.n_intermediate,
                 "ms": round(report.seconds * 1000, 2),
             }
         )
+
+    def rmp_counts(self) -> dict[str, dict[str, float]]:
+        """Per refreshing branch (global, regional, local): how many updates took it and their total time."""
+        out: dict[str, dict[str, float]] = {}
+        for branch in (RmpBranch.GLOBAL, RmpBranch.REGIONAL, RmpBranch.LOCAL):
+            ms = [u["ms"] for u in self.updates if u["branch"] == branch.value]
+            out[branch.value] = {"count": len(ms), "seconds": round(sum(ms) / 1000.0, 3)}
+        return out
 
     def summary(self, series: bool = True) -> dict[str, Any]:
         """The JSON-able summary (with the per-frame series unless `series` is False)."""
@@ -125,6 +136,8 @@ class ReplayStats:
             "observations": len(mem.observations),
             "keyframes": mem.observations.n_keyframes,
             "pose_graph_updates": self.updates,
+            "rmp": self.rmp_counts(),
+            "pose_graph_problems": self.pose_graph_problems,
         }
         if series:
             out["update_ms"]["series"] = [round(float(x), 3) for x in ms]
@@ -151,7 +164,7 @@ def replay(
         log: the log.
         presets: preset names, one memory each.
         configs: explicit configurations instead of `MemoryConfig.preset(name)` (same length as `presets`).
-        frames: the frame numbers to replay, in order (default: all).
+        frames: the frame numbers to replay, in order (default: all, from the log's first frame).
         pose_graph: updates, applied once the first replayed frame at or after `after_frame` is integrated (for a
             sequence that is not increasing, once that position is reached).
         keyframes: the keyframe frame numbers (default: every frame a pose-graph update names, or `selector`).
@@ -162,7 +175,7 @@ def replay(
     cfgs = list(configs) if configs is not None else [MemoryConfig.preset(p) for p in presets]
     stats = [ReplayStats(name, SpatialMemory(cfg)) for name, cfg in zip(presets, cfgs, strict=True)]
     enc = encoder or RandomColourProjection(dim=cfgs[0].feature_dim)
-    order = list(frames) if frames is not None else list(range(len(log)))
+    order = list(frames) if frames is not None else list(log.frame_numbers)
     # a sequence that revisits frames (there and back) numbers its observations by position and keeps time going
     monotonic = all(b > a for a, b in itertools.pairwise(order))
     step = float(np.median(np.diff(log.timestamps))) if len(log) > 1 else 1.0 / 30.0
@@ -171,6 +184,9 @@ def replay(
         keyframes = {i for upd in pose_graph for i in upd.poses}
     select = selector or KeyframeSelector()
     pending = sorted(pose_graph, key=lambda u: u.after_frame)
+    problems = pose_graph_problems(log, order, pending, monotonic)
+    for st in stats:
+        st.pose_graph_problems = list(problems)
     bar: Any = None
     if progress:
         from tqdm import tqdm
@@ -208,13 +224,44 @@ def replay(
     return stats
 
 
+def pose_graph_problems(
+    log: LogReader, order: Sequence[int], updates: Sequence[PoseGraphUpdate], monotonic: bool
+) -> list[str]:
+    """What of a pose graph a replay cannot use, one line each: names of frames after the log's last frame (or
+    before its first), names of frames that are not replayed, and updates after the last replayed position."""
+    out: list[str] = []
+    replayed = set(order)
+    end = max(order) if monotonic and order else len(order) - 1
+    for upd in updates:
+        where = f"pose-graph line {upd.line}" if upd.line else f"pose-graph update after frame {upd.after_frame}"
+        outside = sorted(f for f in upd.poses if not log.first <= f <= log.last)
+        if outside:
+            out.append(
+                f"{where}: names frame(s) {_short(outside)} outside the log's frames {log.first}..{log.last}; "
+                "those poses are ignored"
+            )
+        missing = sorted(f for f in upd.poses if log.first <= f <= log.last and f not in replayed)
+        if missing:
+            out.append(f"{where}: names frame(s) {_short(missing)} that are not replayed; those poses are ignored")
+        if upd.after_frame > end:
+            out.append(f"{where}: after_frame {upd.after_frame} is after the last replayed frame; never applied")
+    return out
+
+
+def _short(numbers: list[int]) -> str:
+    text = ", ".join(str(n) for n in numbers[:5])
+    return text + (f" and {len(numbers) - 5} more" if len(numbers) > 5 else "")
+
+
 def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of `dream-bt replay`."""
     parser.add_argument("log_dir", type=Path, help="log directory in the 7-Scenes layout (docs/memory.md)")
     parser.add_argument("--preset", choices=PRESETS, default="dream", help="memory preset (default: dream)")
     parser.add_argument("--posegraph", type=Path, default=None, help="pose-graph JSON-lines file (docs/memory.md)")
     parser.add_argument("--every", type=int, default=1, metavar="N", help="replay every N-th frame (default: 1)")
-    parser.add_argument("--start", type=int, default=0, help="first frame number (default: 0)")
+    parser.add_argument(
+        "--start", type=int, default=None, help="first frame number (default: the first frame of the log)"
+    )
     parser.add_argument("--max-frames", type=int, default=None, help="stop after this many replayed frames")
     parser.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the measurements as JSON")
     parser.add_argument("--snapshot", type=Path, default=None, help="save the final memory snapshot to this file")
@@ -239,17 +286,18 @@ def add_replay_tuning_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def frame_selection(log: LogReader, start: int, every: int, max_frames: int | None) -> list[int]:
-    """The frame numbers that `--start/--every/--max-frames` select.
+def frame_selection(log: LogReader, start: int | None, every: int, max_frames: int | None) -> list[int]:
+    """The frame numbers that `--start/--every/--max-frames` select (`start` None: the log's first frame).
 
     Raises:
-        ValueError: for a non-positive `every` or a start past the end.
+        ValueError: for a non-positive `every` or a start outside the log's frames.
     """
     if every < 1:
         raise ValueError(f"--every is {every}; expected a positive integer")
-    if not 0 <= start < len(log):
-        raise ValueError(f"--start is {start}; expected a frame number in [0, {len(log) - 1}]")
-    frames = list(range(start, len(log), every))
+    first = log.first if start is None else start
+    if not log.first <= first <= log.last:
+        raise ValueError(f"--start is {first}; expected a frame number in [{log.first}, {log.last}]")
+    frames = list(range(first, log.last + 1, every))
     return frames[:max_frames] if max_frames is not None else frames
 
 
@@ -283,12 +331,23 @@ def run_replay(args: argparse.Namespace) -> int:
         f"{s['observations']} observations, {s['keyframes']} keyframes, RSS {s['rss_mb']['final']:.0f} MB"
     )
     for upd in stats.updates:
-        print(f"  pose-graph update after frame {upd['after_frame']}: {upd['branch']} ({upd['ms']:.0f} ms)")
+        print(
+            f"  pose-graph update after frame {upd['after_frame']}: {upd['branch']} ({upd['ms']:.0f} ms, "
+            f"{upd['reintegrated']} observations rebuilt, {upd['intermediate']} of them intermediate frames)"
+        )
+    print("  RMP refreshes: " + format_rmp_counts(s["rmp"]))
+    for problem in stats.pose_graph_problems:
+        print(f"dream-bt replay: warning: {args.posegraph}: {problem}", file=sys.stderr)
     if args.json is not None:
         _write_json(args.json, result)
     if args.snapshot is not None:
         stats.memory.save(args.snapshot)
     return 0
+
+
+def format_rmp_counts(rmp: dict[str, dict[str, float]]) -> str:
+    """'global 1 (0.85 s), regional 0 (0.00 s), local 2 (0.04 s)'."""
+    return ", ".join(f"{name} {int(v['count'])} ({v['seconds']:.2f} s)" for name, v in rmp.items())
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:

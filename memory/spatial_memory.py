@@ -151,7 +151,13 @@ class SpatialMemory:
         color, depth_full, k, pose = self._check_frame(color, depth, intrinsics, pose, features)
         oid = self._next_id if obs_id is None else int(obs_id)
         stride = cfg.depth_stride
-        frame = self._aggregate(depth_full, k, pose, stride, features, depth_full.shape, stride)
+        # the points come from exactly the depth that is stored (strided, in mm), so that a refresh can take this
+        # frame's contribution back out voxel for voxel
+        stored_mm = to_millimetres(depth_full[::stride, ::stride])
+        k_strided = k.copy()
+        k_strided[:2] /= stride
+        sub = stored_mm.astype(np.float32) * np.float32(0.001)
+        frame = self._aggregate(sub, k_strided, pose, 1, features, depth_full.shape, stride)
         if len(self.observations) and oid < self._next_id:  # checked before the map changes
             raise ValueError(f"observation id {oid} is not newer than the last one; expected growing ids")
         removed = self.voxels.removal_slots(depth_full, k, pose, cfg.max_depth, cfg.removal_epsilon, frame.keys)
@@ -175,7 +181,7 @@ class SpatialMemory:
             image_shape=(int(depth.shape[0]), int(depth.shape[1])),
             depth_stride=stride,
             color_jpeg=encode_color(color, cfg.jpeg_quality),
-            depth_png=encode_depth_mm(to_millimetres(depth_full[::stride, ::stride])),
+            depth_png=encode_depth_mm(stored_mm),
             features=feats,
         )
         self._attach(obs)

@@ -447,6 +447,13 @@ class VoxelMap:
         self.version += 1
         return int(drop.sum())
 
+    def set_latest(self, slots: np.ndarray, times: np.ndarray, image_ids: np.ndarray) -> None:
+        """Overwrite the latest observation time and image id of `slots` (a refresh that took the latest
+        evidence out)."""
+        self._time[slots] = times
+        self._image[slots] = image_ids
+        self.version += 1
+
     def remove_slots(self, slots: np.ndarray) -> None:
         """Delete the voxels in `slots` (their slots go to the free list)."""
         if slots.size == 0:
