@@ -1,4 +1,4 @@
-# ruff: noqa: N802, N803, N806 - math names (T_world_camera, R, K) follow the robotics convention
+# ruff: noqa: N802, N806 - math names (T_world_camera, R, K) follow the robotics convention
 """The built-in simulator: a stepped world with a base, an arm, a gripper, a wrist RGB-D camera and SLAM.
 
 Usage::
@@ -55,6 +55,7 @@ from drivers.sim.devices import (
     SimSlam,
 )
 from drivers.sim.geometry import Rect, rects_overlap
+from drivers.sim.grasping import GraspConfig, extent_along, grasp_candidate
 from drivers.sim.human import Human
 from drivers.sim.render import Layout, Renderer, RenderResult
 from drivers.sim.scene import HumanSpec, Scene, load_scene
@@ -62,24 +63,6 @@ from drivers.sim.slam import SlamConfig, SlamModel
 from drivers.sim.world import World
 
 FloatArray = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class GraspConfig:
-    """When a closing gripper holds an object (all in the TCP frame: z approach, y closing, x along the pads).
-
-    Attributes:
-        center_tol_x_m: the object's centre may lie this far from the TCP along the pads' width.
-        reach_window_m: (lo, hi) allowed offset of the object's centre along the approach axis: above `hi` only the
-            fingertips touch its top and it slips; below `lo` the pads close above its middle.
-        squeeze_m: how far the fingers close past the object's width when they stall on it.
-        capture_radius_m: objects whose centre is farther from the TCP are not considered.
-    """
-
-    center_tol_x_m: float = 0.02
-    reach_window_m: tuple[float, float] = (-0.03, 0.015)
-    squeeze_m: float = 0.001
-    capture_radius_m: float = 0.15
 
 
 @dataclass(frozen=True)
@@ -127,17 +110,6 @@ class _Capture:
 
 def _seed(*parts: object) -> int:
     return zlib.crc32("|".join(str(p) for p in parts).encode())
-
-
-def _extent_along(shape: str, ext: tuple[float, float, float], R: FloatArray, axis: FloatArray) -> float:
-    """The full width of an object along a world axis (its support function, both sides)."""
-    a = R.T @ axis  # the axis in the object's frame
-    h = np.array(ext) / 2
-    if shape == "box":
-        return float(2 * np.sum(np.abs(a) * h))
-    if shape == "cylinder":
-        return float(2 * (math.hypot(a[0] * h[0], a[1] * h[1]) + abs(a[2]) * h[2]))
-    return float(2 * math.sqrt(float(np.sum((a * h) ** 2))))
 
 
 class Simulator:
@@ -468,49 +440,13 @@ class Simulator:
 
     def _grasp_candidate(self) -> tuple[str, float, FloatArray] | tuple[None, str, None]:
         """The object the closing fingers would hold: (name, width, new object pose), or (None, why, None)."""
-        g = self.cfg.grasp
-        T = self.T_world_tcp()
-        R, p = T[:3, :3], T[:3, 3]
-        close_axis = R[:, 1]
-        best: tuple[str, float, FloatArray] | None = None
-        why = "no object between the fingers"
-        best_d = g.capture_radius_m
-        for st in self.world.objects.values():
-            if st.held:
-                continue
-            c_world = st.pose[:3, 3]
-            d = float(np.linalg.norm(c_world - p))
-            if d > g.capture_radius_m:
-                continue
-            c = R.T @ (c_world - p)
-            w = _extent_along(st.spec.shape, st.spec.extents, st.pose[:3, :3], close_axis)
-            opening = self._grip_close_start_w
-            if abs(c[1]) - w / 2 > opening / 2:
-                continue  # not between the fingers
-            if abs(c[0]) > g.center_tol_x_m + 0.5 * _extent_along(
-                st.spec.shape, st.spec.extents, st.pose[:3, :3], R[:, 0]
-            ):
-                continue  # beside the pads
-            if not (g.reach_window_m[0] <= c[2] <= g.reach_window_m[1]):
-                why = f"the fingers do not reach the middle of {st.name} (offset {c[2]:+.3f} m along the approach)"
-                continue
-            if abs(c[0]) > g.center_tol_x_m:
-                why = f"the pads meet {st.name} off its centre ({c[0]:+.3f} m)"
-                continue
-            if not st.spec.graspable:
-                why = f"{st.name} is not graspable"
-                continue
-            if w + 2 * abs(c[1]) > opening + 1e-9 or w >= self._grip_range[1]:
-                why = f"{st.name} ({w * 1000:.0f} mm across) does not fit between the open fingers"
-                continue
-            if d < best_d:
-                # A parallel gripper centres the object between its fingers as it closes.
-                new_pose = st.pose.copy()
-                new_pose[:3, 3] = c_world - close_axis * c[1]
-                best, best_d = (st.name, w, new_pose), d
-        if best is None:
-            return None, why, None
-        return best
+        return grasp_candidate(
+            self.world.objects.values(),
+            self.T_world_tcp(),
+            self._grip_close_start_w,
+            self._grip_range[1],
+            self.cfg.grasp,
+        )
 
     def stop_gripper(self) -> None:
         """Stop the fingers where they are."""
@@ -575,7 +511,7 @@ class Simulator:
         self._held = None
         self._T_tcp_obj = None
         x, y, z = st.pose[:3, 3]
-        bottom = z - _extent_along(st.spec.shape, st.spec.extents, st.pose[:3, :3], np.array([0.0, 0.0, 1.0])) / 2
+        bottom = z - extent_along(st.spec.shape, st.spec.extents, st.pose[:3, :3], np.array([0.0, 0.0, 1.0])) / 2
         support_z, support = self.world.support_below(float(x), float(y), float(bottom) + 0.02, exclude=name)
         yaw = math.atan2(st.pose[1, 0], st.pose[0, 0]) if abs(st.pose[2, 2]) > 0.5 else 0.0
         from drivers.sim.geometry import pose_xyz_yaw
