@@ -229,7 +229,8 @@ class Runner:
                     self.live.update(self.tree, now, self._ticks)
             if status in (Status.SUCCESS, Status.FAILURE):
                 return self._completed(root)
-            # RUNNING, or SKIPPED (every child skipped): the root has not completed, so it is ticked again.
+            # RUNNING, or SKIPPED (every child skipped): the root has not completed, so it is ticked again (the
+            # project's rule; BehaviorTree.CPP's tickWhileRunning returns SKIPPED instead: docs/architecture.md).
             if simulated:
                 assert isinstance(clock, SimulatedClock)
                 with _blame("clock"):

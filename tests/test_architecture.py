@@ -19,8 +19,6 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[1]
 ROOMS = ("dream_bt", "skills", "memory", "drivers")
 
@@ -207,7 +205,8 @@ def import_cycles() -> list[list[str]]:
     return cycles
 
 
-#: Circles being broken by their rooms' owners at the time of writing (each has an xfail test below).
+#: Circles that their rooms' owners broke while this test was written: each has its own test below, so that one
+#: coming back is named.
 KNOWN_CIRCLES = {
     "simulator and its device facades": {"drivers.sim.simulator", "drivers.sim.devices"},
     "snapshot and spatial memory": {"memory.snapshot", "memory.spatial_memory"},
@@ -219,16 +218,10 @@ def _in_circle(modules: set[str]) -> bool:
 
 
 def test_no_import_circles_between_files() -> None:
-    known = list(KNOWN_CIRCLES.values())
-    others = [c for c in import_cycles() if not any(k <= set(c) for k in known)]
-    assert others == [], "\n".join(" <-> ".join(c) for c in others)
+    cycles = import_cycles()
+    assert cycles == [], "\n".join(" <-> ".join(c) for c in cycles)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="drivers/sim/simulator.py and drivers/sim/devices.py import each other at module level; the "
-    "simulator's owner is breaking this circle: when this test passes, remove the xfail",
-)
 def test_the_simulator_and_its_device_facades_do_not_import_each_other() -> None:
     assert not _in_circle(KNOWN_CIRCLES["simulator and its device facades"])
 
