@@ -40,3 +40,11 @@ def test_bad_values_and_names_are_rejected() -> None:
 def test_round_trip_through_a_dict() -> None:
     cfg = MemoryConfig.preset("dynamem", up=(0.0, -1.0, 0.0))
     assert MemoryConfig.from_dict(cfg.to_dict()) == cfg
+
+
+def test_the_configuration_imports_without_torch() -> None:
+    import subprocess
+    import sys
+
+    code = "import sys, memory.config; assert 'torch' not in sys.modules, 'memory.config loaded torch'"
+    subprocess.run([sys.executable, "-c", code], check=True)

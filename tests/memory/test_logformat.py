@@ -128,3 +128,46 @@ def test_replay_writes_the_measurements(tmp_path: Path, capsys) -> None:
     assert data["rss_mb"]["final"] > 0
     assert snap.exists()
     assert "dream: 3 frames" in capsys.readouterr().out
+
+
+def segment_log(root: Path, first: int, n: int) -> Path:
+    """A log whose frames are numbered first .. first + n - 1 (a segment of a longer sequence)."""
+    write_intrinsics(root, K)
+    for i in range(first, first + n):
+        rgb = np.full((48, 64, 3), 10 * (i - first), np.uint8)
+        write_frame(root, i, rgb, np.full((48, 64), 1.5, np.float32), camera_at(0.1 * (i - first)))
+    return root
+
+
+def test_a_segment_starts_at_its_first_frame(tmp_path: Path, capsys) -> None:
+    root = segment_log(tmp_path / "seg", first=120, n=4)
+    log = LogReader(root)
+    assert (log.first, log.last, len(log)) == (120, 123, 4)
+    assert list(log.frame_numbers) == [120, 121, 122, 123]
+    assert log.frame(121).timestamp == pytest.approx(121 / 30)
+    out = tmp_path / "out.json"
+    assert _run([str(root), "--feature-dim", "32", "--json", str(out), "--no-progress"]) == 0
+    assert json.loads(out.read_text())["frames"] == 4
+    assert _run([str(root), "--feature-dim", "32", "--start", "122", "--json", str(out), "--no-progress"]) == 0
+    assert json.loads(out.read_text())["frames"] == 2
+    assert _run([str(root), "--start", "5", "--no-progress"]) == 2
+    assert "--start is 5; expected a frame number in [120, 123]" in capsys.readouterr().err
+
+
+def test_replay_reports_pose_graph_names_it_cannot_use(tmp_path: Path, capsys) -> None:
+    root = tiny_log(tmp_path / "log", 3)
+    graph = tmp_path / "g.jsonl"
+    moved = camera_at(0.5)
+    write_pose_graph(graph, [PoseGraphUpdate(1, {0: moved, 1: moved, 7: moved}), PoseGraphUpdate(9, {0: moved})])
+    out = tmp_path / "out.json"
+    argv = [str(root), "--feature-dim", "32", "--posegraph", str(graph), "--json", str(out), "--no-progress"]
+    assert _run(argv) == 0
+    captured = capsys.readouterr()
+    data = json.loads(out.read_text())
+    assert any("frame(s) 7 outside the log's frames 0..2" in p for p in data["pose_graph_problems"])
+    assert any("after_frame 9 is after the last replayed frame" in p for p in data["pose_graph_problems"])
+    assert "warning" in captured.err and "frame(s) 7" in captured.err
+    # the usable part was applied and counted: both keyframes moved by 0.5 m, so the global branch
+    assert [u["branch"] for u in data["pose_graph_updates"]] == ["global"]
+    assert data["rmp"]["global"]["count"] == 1 and data["rmp"]["regional"]["count"] == 0
+    assert "RMP refreshes: global 1" in captured.out

@@ -83,3 +83,17 @@ def test_footprint_counts_what_is_kept(encoder) -> None:
     assert parts_dream["features"] * 5 == parts_dyn["features"]  # 2 keyframes + 2 recent of 20
     assert parts_dream["total"] < parts_dyn["total"]
     assert parts_dream["voxels"] == parts_dyn["voxels"]
+
+
+def test_footprint_counts_removals_scratch_buffers_and_map_caches(encoder) -> None:
+    mem = SpatialMemory(small_config(w_rt=2))
+    fill(mem, encoder, 4, keyframe_every=2)
+    add(mem, encoder, image(RED), wall_depth(2.5), camera_at(), t=9.0)  # sees through the wall at 2 m
+    before = mem.footprint()
+    assert before["removals"] > 0 and before["workspace"] > 0 and before["maps2d"] == 0
+    mem.grid_maps()
+    parts = mem.footprint()
+    assert parts["maps2d"] > 0
+    summed = sum(v for k, v in parts.items() if k not in ("total", "old_depth"))  # old_depth is part of images
+    assert parts["total"] == mem.footprint_bytes() == summed
+    assert 0 < parts["old_depth"] < parts["images"]  # frames 1 and 3 keep only their strided depth

@@ -17,6 +17,7 @@ def built(encoder) -> SpatialMemory:
     mem = SpatialMemory(small_config(w_rt=2))
     for i in range(6):
         add(mem, encoder, image(RED if i % 2 else BLUE), wall_depth(2.0 - 0.1 * i), camera_at(0.1 * i), i, i % 3 == 0)
+    add(mem, encoder, image(RED), wall_depth(2.5), camera_at(0.5), 6)  # sees through the nearer walls: removals
     mem.apply_pose_graph_update({0: camera_at(0.01)})
     return mem
 
@@ -29,7 +30,7 @@ def test_round_trip(tmp_path: Path, encoder) -> None:
     assert back.config == mem.config
     assert len(back) == len(mem)
     order_a, order_b = np.argsort(mem.voxels.keys(mem.voxels.slots)), np.argsort(back.voxels.keys(back.voxels.slots))
-    for name in ("positions", "counts", "times", "image_ids", "keyframe_image_ids", "features"):
+    for name in ("positions", "counts", "feature_weights", "times", "image_ids", "keyframe_image_ids", "features"):
         a = getattr(mem.voxels, name)()[order_a]
         b = getattr(back.voxels, name)()[order_b]
         assert np.array_equal(a, b), name
@@ -42,10 +43,14 @@ def test_round_trip(tmp_path: Path, encoder) -> None:
             b.depth_png,
         )
         assert np.array_equal(a.pose, b.pose) and np.array_equal(a.optimised_pose, b.optimised_pose)
+        assert a.reference == b.reference
+        assert (a.relative is None and b.relative is None) or np.array_equal(a.relative, b.relative)
         assert (a.features is None) == (b.features is None)
         if a.features is not None:
             assert np.array_equal(a.features, b.features)
     assert back.observations.nbytes() == mem.observations.nbytes()
+    ta, tb = mem.removals.table(), back.removals.table()
+    assert ta.keys.size > 0 and np.array_equal(ta.keys, tb.keys) and np.array_equal(ta.times, tb.times)
     q = encoder.colour_feature(RED)
     assert np.allclose(back.best_voxels(q, 3).scores, mem.best_voxels(q, 3).scores)
     # the loaded memory goes on working
