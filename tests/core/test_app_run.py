@@ -1,0 +1,65 @@
+"""``dream-bt run``'s steps before the runner: what is started is stopped again when a step fails."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from types import SimpleNamespace
+from typing import Any
+
+import pytest
+from py_trees.common import Status
+
+from dream_bt.app.config import DreamConfig
+from dream_bt.app.run import start_session
+from dream_bt.builder import build_tree
+from dream_bt.nodes.base import BTAction
+from dream_bt.registry import default_registry
+from dream_bt.testing import library_from_source
+
+
+class NeedsACamera(BTAction):
+    """A leaf whose setup fails (its device is missing)."""
+
+    BT_ID = "NeedsACamera"
+
+    def setup(self, **resources: Any) -> None:
+        raise RuntimeError("no wrist camera")
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
+class FakeSession:
+    """Stands in for the simulator session (starting the real one takes seconds)."""
+
+    stops: list[str] = []
+
+    @classmethod
+    def start(cls, *args: Any) -> FakeSession:
+        return cls()
+
+    def resources(self) -> dict[str, Any]:
+        return {"robot": object()}
+
+    def stop(self, reason: str) -> None:
+        FakeSession.stops.append(reason)
+
+
+def test_a_leaf_setup_that_raises_leaves_the_session_stopped(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "skills.session", SimpleNamespace(SimSession=FakeSession))
+    registry = default_registry()
+    registry.register(NeedsACamera, origin="test")
+    library = library_from_source('<root BTCPP_format="4"><BehaviorTree ID="T"><NeedsACamera/></BehaviorTree></root>')
+    tree = build_tree(library, registry)
+    args = argparse.Namespace(backend="sim", scene="S1", seed=0)
+    FakeSession.stops = []
+    with pytest.raises(RuntimeError, match="no wrist camera"):
+        start_session(args, DreamConfig(), tree)
+    assert FakeSession.stops == ["a leaf's setup failed"]
+
+
+def test_without_a_robot_there_is_no_session() -> None:
+    library = library_from_source('<root BTCPP_format="4"><BehaviorTree ID="T"><AlwaysSuccess/></BehaviorTree></root>')
+    tree = build_tree(library, default_registry())
+    assert start_session(argparse.Namespace(backend="none"), DreamConfig(), tree) is None
