@@ -11,11 +11,11 @@ import itertools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import yaml
 
 from drivers.interfaces import Pose2D
+from drivers.sim.scene_reader import NodeReader, SceneError
 
 SCENES_DIR = Path(__file__).resolve().parent / "scenes"
 
@@ -51,15 +51,6 @@ CHAIR_SEAT_HEIGHT = 0.45
 CHAIR_SEAT_THICKNESS = 0.05
 TABLE_TOP_THICKNESS = 0.04
 SHELF_BOARD_THICKNESS = 0.03
-
-
-class SceneError(ValueError):
-    """A malformed scene file. ``str()`` is one paragraph: ``path:line: what is wrong; what was expected``."""
-
-    def __init__(self, path: str, line: int, message: str) -> None:
-        super().__init__(f"{path}:{line}: {message}")
-        self.path = path
-        self.line = line
 
 
 @dataclass(frozen=True)
@@ -188,106 +179,6 @@ def local_xy(pose: Pose2D, x: float, y: float) -> tuple[float, float]:
 # --------------------------------------------------------------------------------------------------------------
 
 
-class _Reader:
-    """Reads typed values from yaml nodes, raising `SceneError` with the node's line."""
-
-    def __init__(self, path: str) -> None:
-        self.path = path
-        self._ctor = yaml.SafeLoader("")
-
-    def fail(self, node: yaml.Node | None, message: str) -> SceneError:
-        line = node.start_mark.line + 1 if node is not None else 1
-        return SceneError(self.path, line, message)
-
-    def mapping(self, node: yaml.Node, what: str, allowed: tuple[str, ...]) -> dict[str, yaml.Node]:
-        if not isinstance(node, yaml.MappingNode):
-            raise self.fail(node, f"{what} must be a mapping; got {self._kind(node)}")
-        out: dict[str, yaml.Node] = {}
-        for k, v in node.value:
-            # Keys are read as raw text: YAML 1.1 would turn a key `on` into True.
-            key = k.value if isinstance(k, yaml.ScalarNode) else None
-            if not isinstance(key, str):
-                raise self.fail(k, f"{what}: keys must be strings; got {key!r}")
-            if key not in allowed:
-                raise self.fail(k, f"{what}: unknown key {key!r}; expected one of {', '.join(allowed)}")
-            if key in out:
-                raise self.fail(k, f"{what}: duplicate key {key!r}")
-            out[key] = v
-        return out
-
-    def sequence(self, node: yaml.Node, what: str) -> list[yaml.Node]:
-        if not isinstance(node, yaml.SequenceNode):
-            raise self.fail(node, f"{what} must be a list; got {self._kind(node)}")
-        return list(node.value)
-
-    def scalar(self, node: yaml.Node, what: str) -> Any:
-        if not isinstance(node, yaml.ScalarNode):
-            raise self.fail(node, f"{what} must be a single value; got {self._kind(node)}")
-        return self._ctor.construct_object(node)
-
-    def string(self, node: yaml.Node, what: str, choices: tuple[str, ...] = ()) -> str:
-        v = self.scalar(node, what)
-        if not isinstance(v, str) or not v.strip():
-            raise self.fail(node, f"{what} must be a non-empty string; got {v!r}")
-        if choices and v not in choices:
-            raise self.fail(node, f"{what} is {v!r}; expected one of {', '.join(choices)}")
-        return v
-
-    def number(self, node: yaml.Node, what: str, lo: float | None = None, hi: float | None = None) -> float:
-        v = self.scalar(node, what)
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            raise self.fail(node, f"{what} must be a number; got {v!r}")
-        if lo is not None and v < lo:
-            raise self.fail(node, f"{what} is {v}; expected at least {lo}")
-        if hi is not None and v > hi:
-            raise self.fail(node, f"{what} is {v}; expected at most {hi}")
-        return float(v)
-
-    def integer(self, node: yaml.Node, what: str, lo: int | None = None) -> int:
-        v = self.scalar(node, what)
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise self.fail(node, f"{what} must be an integer; got {v!r}")
-        if lo is not None and v < lo:
-            raise self.fail(node, f"{what} is {v}; expected at least {lo}")
-        return v
-
-    def boolean(self, node: yaml.Node, what: str) -> bool:
-        v = self.scalar(node, what)
-        if not isinstance(v, bool):
-            raise self.fail(node, f"{what} must be true or false; got {v!r}")
-        return v
-
-    def numbers(
-        self, node: yaml.Node, what: str, lengths: tuple[int, ...], lo: float | None = None
-    ) -> tuple[float, ...]:
-        items = self.sequence(node, what)
-        if len(items) not in lengths:
-            want = " or ".join(str(n) for n in lengths)
-            raise self.fail(node, f"{what} must have {want} numbers; got {len(items)}")
-        return tuple(self.number(i, f"{what}[{k}]", lo=lo) for k, i in enumerate(items))
-
-    def colour(self, node: yaml.Node, what: str) -> tuple[int, int, int]:
-        if isinstance(node, yaml.ScalarNode):
-            name = self.string(node, what)
-            if name not in COLOURS:
-                raise self.fail(
-                    node, f"{what}: unknown colour {name!r}; expected [r, g, b] or one of {', '.join(COLOURS)}"
-                )
-            return COLOURS[name]
-        vals = self.numbers(node, what, (3,), lo=0)
-        if any(v > 255 for v in vals):
-            raise self.fail(node, f"{what} must hold values in 0..255; got {list(vals)}")
-        return (int(vals[0]), int(vals[1]), int(vals[2]))
-
-    @staticmethod
-    def _kind(node: yaml.Node) -> str:
-        if isinstance(node, yaml.MappingNode):
-            return "a mapping"
-        if isinstance(node, yaml.SequenceNode):
-            return "a list"
-        return f"{node.value!r}"
-
-
 _TOP_KEYS = ("name", "description", "size", "walls", "furniture", "objects", "containers", "start", "human")
 _FURN_KEYS = ("name", "type", "size", "pose", "colour", "levels")
 _OBJ_KEYS = ("name", "shape", "size", "colour", "on", "at", "yaw", "level", "graspable", "specular")
@@ -327,8 +218,21 @@ def load_scene(name_or_path: str | Path) -> Scene:
 def parse_scene(text: str, path: str = "<memory>") -> Scene:
     """Parse scene YAML text; `path` names it in errors.
 
+    The sections are read in dependency order (walls, furniture, containers, objects, start, human), each by its
+    own step of `_SceneParser`, so that a reference (`on:`, `human.target`) can only name what is defined above.
+
     Raises:
         SceneError: with ``path:line:`` of the fault.
+    """
+    root = _compose(text, path)
+    return _SceneParser(path).parse(root)
+
+
+def _compose(text: str, path: str) -> yaml.Node:
+    """The YAML node tree of the text.
+
+    Raises:
+        SceneError: the text is not YAML or is empty.
     """
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
@@ -336,104 +240,182 @@ def parse_scene(text: str, path: str = "<memory>") -> Scene:
         mark = e.problem_mark or e.context_mark
         line = mark.line + 1 if mark is not None else 1
         raise SceneError(path, line, f"not valid YAML: {e.problem or e}") from e
-    r = _Reader(path)
     if root is None:
         raise SceneError(path, 1, "the scene file is empty; expected a mapping with size, furniture, objects, start")
-    top = r.mapping(root, "the scene", _TOP_KEYS)
-    for key in ("size", "start"):
-        if key not in top:
-            raise r.fail(root, f"the scene has no {key!r}; it is required")
-    name = r.string(top["name"], "name") if "name" in top else Path(path).stem
-    description = r.string(top["description"], "description") if "description" in top else ""
-    sx, sy = r.numbers(top["size"], "size", (2,), lo=1.0)
+    return root
 
-    def inside(node: yaml.Node, what: str, x: float, y: float) -> None:
+
+class _SceneParser:
+    """The steps of reading one scene file: one method per section, sharing the names defined so far.
+
+    Args:
+        path: the file, as errors name it.
+    """
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.r = NodeReader(path)
+        self.size = (0.0, 0.0)
+        self.names: dict[str, int] = {}  # every furniture, container and object name → its line
+        self.furniture: dict[str, Furniture] = {}
+        self.containers: dict[str, ObjectSpec] = {}
+
+    def parse(self, root: yaml.Node) -> Scene:
+        """The whole scene from the root node.
+
+        Raises:
+            SceneError: with ``path:line:`` of the fault.
+        """
+        r = self.r
+        top = r.mapping(root, "the scene", _TOP_KEYS)
+        for key in ("size", "start"):
+            if key not in top:
+                raise r.fail(root, f"the scene has no {key!r}; it is required")
+        name = r.string(top["name"], "name") if "name" in top else Path(self.path).stem
+        description = r.string(top["description"], "description") if "description" in top else ""
+        sx, sy = r.numbers(top["size"], "size", (2,), lo=1.0)
+        self.size = (sx, sy)
+        walls = [self.wall(i, n) for i, n in enumerate(self.section(top, "walls"))]
+        furniture = [self.furniture_piece(i, n) for i, n in enumerate(self.section(top, "furniture"))]
+        containers = [self.container(i, n) for i, n in enumerate(self.section(top, "containers"))]
+        objects = [self.item(i, n) for i, n in enumerate(self.section(top, "objects"))]
+        start = self.start(top["start"])
+        return Scene(
+            name=name,
+            size=(sx, sy),
+            walls=tuple(walls),
+            furniture=tuple(furniture),
+            objects=tuple(containers + objects),
+            start=start,
+            human=self.human(top),
+            description=description,
+            path=self.path,
+        )
+
+    def section(self, top: dict[str, yaml.Node], key: str) -> list[yaml.Node]:
+        """The entries of a list section (none if the section is absent)."""
+        return self.r.sequence(top[key], key) if key in top else []
+
+    def inside(self, node: yaml.Node, what: str, x: float, y: float) -> None:
+        """Check that (x, y) lies in the room.
+
+        Raises:
+            SceneError: at `node` if it does not.
+        """
+        sx, sy = self.size
         if not (0 <= x <= sx and 0 <= y <= sy):
-            raise r.fail(node, f"{what} ({x}, {y}) lies outside the room [0, {sx}] x [0, {sy}]")
+            raise self.r.fail(node, f"{what} ({x}, {y}) lies outside the room [0, {sx}] x [0, {sy}]")
 
-    walls: list[Wall] = []
-    for i, wn in enumerate(r.sequence(top["walls"], "walls") if "walls" in top else []):
-        w = r.mapping(wn, f"walls[{i}]", _WALL_KEYS)
-        for key in ("from", "to"):
-            if key not in w:
-                raise r.fail(wn, f"walls[{i}] has no {key!r}; expected from: [x, y] and to: [x, y]")
-        a = r.numbers(w["from"], f"walls[{i}].from", (2,))
-        b = r.numbers(w["to"], f"walls[{i}].to", (2,))
-        inside(w["from"], f"walls[{i}].from", *a)
-        inside(w["to"], f"walls[{i}].to", *b)
-        th = r.number(w["thickness"], f"walls[{i}].thickness", lo=0.02) if "thickness" in w else 0.1
-        hh = r.number(w["height"], f"walls[{i}].height", lo=0.1) if "height" in w else 2.5
-        walls.append(Wall(a[0], a[1], b[0], b[1], th, hh))
+    def new_name(self, node: yaml.Node, what: str) -> str:
+        """A furniture, container or object name, checked to be new.
 
-    names: dict[str, int] = {}
-
-    def new_name(node: yaml.Node, what: str) -> str:
-        n = r.string(node, what)
-        if n in names or n == "floor":
-            raise r.fail(node, f"{what} {n!r} is already used (line {names.get(n, 0)}); names must be unique")
-        names[n] = node.start_mark.line + 1
+        Raises:
+            SceneError: if the name is empty, "floor", or already used.
+        """
+        n = self.r.string(node, what)
+        if n in self.names or n == "floor":
+            raise self.r.fail(node, f"{what} {n!r} is already used (line {self.names.get(n, 0)}); names must be unique")
+        self.names[n] = node.start_mark.line + 1
         return n
 
-    furniture: list[Furniture] = []
-    for i, fn in enumerate(r.sequence(top["furniture"], "furniture") if "furniture" in top else []):
-        f = r.mapping(fn, f"furniture[{i}]", _FURN_KEYS)
+    def colour(self, node: yaml.Node, what: str) -> tuple[int, int, int]:
+        """A colour: a name of `COLOURS` or [r, g, b] in 0..255.
+
+        Raises:
+            SceneError: for an unknown name or values out of range.
+        """
+        r = self.r
+        if isinstance(node, yaml.ScalarNode):
+            name = r.string(node, what)
+            if name not in COLOURS:
+                known = ", ".join(COLOURS)
+                raise r.fail(node, f"{what}: unknown colour {name!r}; expected [r, g, b] or one of {known}")
+            return COLOURS[name]
+        vals = r.numbers(node, what, (3,), lo=0)
+        if any(v > 255 for v in vals):
+            raise r.fail(node, f"{what} must hold values in 0..255; got {list(vals)}")
+        return (int(vals[0]), int(vals[1]), int(vals[2]))
+
+    # ---------------------------------------------------------------------------------------------- sections
+    def wall(self, i: int, node: yaml.Node) -> Wall:
+        """`walls[i]`: from, to, and optional thickness and height."""
+        r = self.r
+        w = r.mapping(node, f"walls[{i}]", _WALL_KEYS)
+        for key in ("from", "to"):
+            if key not in w:
+                raise r.fail(node, f"walls[{i}] has no {key!r}; expected from: [x, y] and to: [x, y]")
+        a = r.numbers(w["from"], f"walls[{i}].from", (2,))
+        b = r.numbers(w["to"], f"walls[{i}].to", (2,))
+        self.inside(w["from"], f"walls[{i}].from", *a)
+        self.inside(w["to"], f"walls[{i}].to", *b)
+        th = r.number(w["thickness"], f"walls[{i}].thickness", lo=0.02) if "thickness" in w else 0.1
+        hh = r.number(w["height"], f"walls[{i}].height", lo=0.1) if "height" in w else 2.5
+        return Wall(a[0], a[1], b[0], b[1], th, hh)
+
+    def furniture_piece(self, i: int, node: yaml.Node) -> Furniture:
+        """`furniture[i]`: name, type, size, pose, optional colour, and a shelf's levels."""
+        r = self.r
+        f = r.mapping(node, f"furniture[{i}]", _FURN_KEYS)
         for key in ("name", "type", "size", "pose"):
             if key not in f:
-                raise r.fail(fn, f"furniture[{i}] has no {key!r}; it is required")
-        fname = new_name(f["name"], f"furniture[{i}].name")
+                raise r.fail(node, f"furniture[{i}] has no {key!r}; it is required")
+        fname = self.new_name(f["name"], f"furniture[{i}].name")
         ftype = r.string(f["type"], f"{fname}: type", FURNITURE_TYPES)
         size = r.numbers(f["size"], f"{fname}: size", (3,), lo=0.05)
         px, py, pyaw = r.numbers(f["pose"], f"{fname}: pose [x, y, yaw_deg]", (3,))
-        inside(f["pose"], f"{fname}: pose", px, py)
+        self.inside(f["pose"], f"{fname}: pose", px, py)
         default_colour = {"table": "wood", "counter": "beige", "shelf": "brown", "chair": "dark_grey"}[ftype]
-        colour = r.colour(f["colour"], f"{fname}: colour") if "colour" in f else COLOURS[default_colour]
+        colour = self.colour(f["colour"], f"{fname}: colour") if "colour" in f else COLOURS[default_colour]
+        levels = self.levels(f, node, fname, ftype, size[2])
+        piece = Furniture(
+            fname,
+            ftype,
+            (size[0], size[1], size[2]),
+            Pose2D(px, py, math.radians(pyaw)),
+            colour,
+            levels,
+            node.start_mark.line + 1,
+        )
+        self.furniture[fname] = piece
+        return piece
+
+    def levels(
+        self, f: dict[str, yaml.Node], node: yaml.Node, fname: str, ftype: str, height: float
+    ) -> tuple[float, ...]:
+        """The surfaces of a piece: a shelf's board heights, a table's or counter's top, none for a chair."""
+        r = self.r
         if ftype == "shelf":
             if "levels" not in f:
-                raise r.fail(fn, f"{fname}: a shelf needs 'levels' (board heights in metres)")
+                raise r.fail(node, f"{fname}: a shelf needs 'levels' (board heights in metres)")
             levels = r.numbers(f["levels"], f"{fname}: levels", tuple(range(1, 9)), lo=0.0)
-            if any(b <= a for a, b in itertools.pairwise(levels)) or levels[-1] > size[2]:
-                raise r.fail(f["levels"], f"{fname}: levels must increase and not exceed the height {size[2]}")
-        elif "levels" in f:
+            if any(b <= a for a, b in itertools.pairwise(levels)) or levels[-1] > height:
+                raise r.fail(f["levels"], f"{fname}: levels must increase and not exceed the height {height}")
+            return levels
+        if "levels" in f:
             raise r.fail(f["levels"], f"{fname}: only a shelf has 'levels'")
-        elif ftype in ("table", "counter"):
-            levels = (size[2],)
-        else:
-            levels = ()
-        furniture.append(
-            Furniture(
-                fname,
-                ftype,
-                (size[0], size[1], size[2]),
-                Pose2D(px, py, math.radians(pyaw)),
-                colour,
-                levels,
-                fn.start_mark.line + 1,
-            )
-        )
-    furn_by_name = {f.name: f for f in furniture}
+        return (height,) if ftype in ("table", "counter") else ()
 
-    objects: list[ObjectSpec] = []
-    containers_seen: dict[str, ObjectSpec] = {}
-
-    def placement(o: dict[str, yaml.Node], node: yaml.Node, oname: str) -> tuple[str, tuple[float, float], int]:
+    def placement(self, o: dict[str, yaml.Node], node: yaml.Node, oname: str) -> tuple[str, tuple[float, float], int]:
+        """Where a container or object starts: (support, (x, y), level), checked against what is defined above."""
+        r = self.r
         for key in ("on", "at"):
             if key not in o:
                 raise r.fail(node, f"{oname} has no {key!r}; expected on: <furniture, container or floor>, at: [x, y]")
         on = r.string(o["on"], f"{oname}: on")
         ax, ay = r.numbers(o["at"], f"{oname}: at", (2,))
-        inside(o["at"], f"{oname}: at", ax, ay)
+        self.inside(o["at"], f"{oname}: at", ax, ay)
         level = r.integer(o["level"], f"{oname}: level", lo=0) if "level" in o else -1
         if on == "floor":
             return on, (ax, ay), level
-        if on in containers_seen:
-            c = containers_seen[on]
+        if on in self.containers:
+            c = self.containers[on]
             if math.hypot(ax - c.at[0], ay - c.at[1]) > max(c.extents[0], c.extents[1]) / 2:
                 raise r.fail(o["at"], f"{oname}: at ({ax}, {ay}) is not inside the container {on!r}")
             return on, (ax, ay), level
-        if on not in furn_by_name:
-            known = ", ".join(["floor", *furn_by_name, *containers_seen])
+        if on not in self.furniture:
+            known = ", ".join(["floor", *self.furniture, *self.containers])
             raise r.fail(o["on"], f"{oname}: on {on!r} names no furniture or container defined above; known: {known}")
-        fu = furn_by_name[on]
+        fu = self.furniture[on]
         if not fu.levels:
             raise r.fail(o["on"], f"{oname}: a {fu.type} has no surface to stand on")
         if level >= len(fu.levels):
@@ -442,12 +424,14 @@ def parse_scene(text: str, path: str = "<memory>") -> Scene:
             raise r.fail(o["at"], f"{oname}: at ({ax}, {ay}) is not on the surface of {on!r}")
         return on, (ax, ay), level
 
-    for i, cn in enumerate(r.sequence(top["containers"], "containers") if "containers" in top else []):
-        c = r.mapping(cn, f"containers[{i}]", _CONT_KEYS)
+    def container(self, i: int, node: yaml.Node) -> ObjectSpec:
+        """`containers[i]`: a bowl ([diameter, height]) or a basket ([x, y, z]) and its placement."""
+        r = self.r
+        c = r.mapping(node, f"containers[{i}]", _CONT_KEYS)
         for key in ("name", "type", "size"):
             if key not in c:
-                raise r.fail(cn, f"containers[{i}] has no {key!r}; it is required")
-        cname = new_name(c["name"], f"containers[{i}].name")
+                raise r.fail(node, f"containers[{i}] has no {key!r}; it is required")
+        cname = self.new_name(c["name"], f"containers[{i}].name")
         ctype = r.string(c["type"], f"{cname}: type", CONTAINER_TYPES)
         if ctype == "bowl":
             d, h = r.numbers(c["size"], f"{cname}: size [diameter, height]", (2,), lo=0.03)
@@ -457,53 +441,53 @@ def parse_scene(text: str, path: str = "<memory>") -> Scene:
             bx, by, bz = r.numbers(c["size"], f"{cname}: size [x, y, z]", (3,), lo=0.03)
             ext = (bx, by, bz)
             shape = "box"
-        colour = r.colour(c["colour"], f"{cname}: colour") if "colour" in c else COLOURS["brown"]
-        on, at, level = placement(c, cn, cname)
+        colour = self.colour(c["colour"], f"{cname}: colour") if "colour" in c else COLOURS["brown"]
+        on, at, level = self.placement(c, node, cname)
         yaw = math.radians(r.number(c["yaw"], f"{cname}: yaw")) if "yaw" in c else 0.0
         wall = r.number(c["wall"], f"{cname}: wall", lo=0.003, hi=0.05) if "wall" in c else 0.01
         spec = ObjectSpec(
-            cname, shape, ext, colour, on, at, yaw, level, False, False, ctype, wall, cn.start_mark.line + 1
+            cname, shape, ext, colour, on, at, yaw, level, False, False, ctype, wall, node.start_mark.line + 1
         )
-        containers_seen[cname] = spec
-        objects.append(spec)
+        self.containers[cname] = spec
+        return spec
 
-    for i, on_ in enumerate(r.sequence(top["objects"], "objects") if "objects" in top else []):
-        o = r.mapping(on_, f"objects[{i}]", _OBJ_KEYS)
+    def item(self, i: int, node: yaml.Node) -> ObjectSpec:
+        """`objects[i]`: name, shape and size, placement, and optional colour, yaw, graspable, specular."""
+        r = self.r
+        o = r.mapping(node, f"objects[{i}]", _OBJ_KEYS)
         for key in ("name", "shape", "size"):
             if key not in o:
-                raise r.fail(on_, f"objects[{i}] has no {key!r}; it is required")
-        oname = new_name(o["name"], f"objects[{i}].name")
+                raise r.fail(node, f"objects[{i}] has no {key!r}; it is required")
+        oname = self.new_name(o["name"], f"objects[{i}].name")
         shape = r.string(o["shape"], f"{oname}: shape", SHAPES)
         lengths = {"box": (3,), "ellipsoid": (3,), "cylinder": (2,), "sphere": (1,)}[shape]
         what = {"box": "[x, y, z]", "ellipsoid": "[x, y, z]", "cylinder": "[diameter, height]", "sphere": "[diameter]"}
         vals = r.numbers(o["size"], f"{oname}: size {what[shape]}", lengths, lo=0.005)
-        ext3 = (
-            (vals[0], vals[1], vals[2])
-            if len(vals) == 3
-            else (vals[0], vals[0], vals[1])
-            if len(vals) == 2
-            else (vals[0], vals[0], vals[0])
-        )
-        colour = r.colour(o["colour"], f"{oname}: colour") if "colour" in o else COLOURS["grey"]
-        on, at, level = placement(o, on_, oname)
+        # a cylinder's and a sphere's size is given by diameter: the x and y extents are the same
+        ext3 = (vals[0], vals[0], vals[-1]) if len(vals) < 3 else (vals[0], vals[1], vals[2])
+        colour = self.colour(o["colour"], f"{oname}: colour") if "colour" in o else COLOURS["grey"]
+        on, at, level = self.placement(o, node, oname)
         yaw = math.radians(r.number(o["yaw"], f"{oname}: yaw")) if "yaw" in o else 0.0
         graspable = r.boolean(o["graspable"], f"{oname}: graspable") if "graspable" in o else True
         specular = r.boolean(o["specular"], f"{oname}: specular") if "specular" in o else False
-        objects.append(
-            ObjectSpec(
-                oname, shape, ext3, colour, on, at, yaw, level, graspable, specular, None, 0.01, on_.start_mark.line + 1
-            )
+        return ObjectSpec(
+            oname, shape, ext3, colour, on, at, yaw, level, graspable, specular, None, 0.01, node.start_mark.line + 1
         )
 
-    stx, sty, styaw = r.numbers(top["start"], "start [x, y, yaw_deg]", (3,))
-    inside(top["start"], "start", stx, sty)
-    start = Pose2D(stx, sty, math.radians(styaw))
+    def start(self, node: yaml.Node) -> Pose2D:
+        """`start: [x, y, yaw_deg]`, in the room."""
+        stx, sty, styaw = self.r.numbers(node, "start [x, y, yaw_deg]", (3,))
+        self.inside(node, "start", stx, sty)
+        return Pose2D(stx, sty, math.radians(styaw))
 
-    human = HumanSpec()
-    if "human" in top:
+    def human(self, top: dict[str, yaml.Node]) -> HumanSpec:
+        """The `human` block (default: relocate the orange once if there is one, else nobody moves anything)."""
+        r = self.r
+        if "human" not in top:
+            return HumanSpec() if "orange" in self.names else HumanSpec(mode="never")
         hum = r.mapping(top["human"], "human", _HUMAN_KEYS)
         target = r.string(hum["target"], "human.target") if "target" in hum else "orange"
-        if target not in names or target in furn_by_name:
+        if target not in self.names or target in self.furniture:
             raise r.fail(hum.get("target", top["human"]), f"human.target {target!r} names no object of this scene")
         mode = r.string(hum["mode"], "human.mode", HUMAN_MODES) if "mode" in hum else "after_seen"
         count = r.integer(hum["count"], "human.count", lo=0) if "count" in hum else 1
@@ -515,25 +499,11 @@ def parse_scene(text: str, path: str = "<memory>") -> Scene:
         if "surfaces" in hum:
             surfaces = tuple(r.string(s, "human.surfaces[]") for s in r.sequence(hum["surfaces"], "human.surfaces"))
             for s, sn in zip(surfaces, hum["surfaces"].value, strict=True):
-                if s not in furn_by_name or not furn_by_name[s].levels:
+                if s not in self.furniture or not self.furniture[s].levels:
                     raise r.fail(sn, f"human.surfaces: {s!r} is no table, counter or shelf of this scene")
         if mode == "at_times" and not times:
             raise r.fail(top["human"], "human.mode is at_times but human.times is empty")
-        human = HumanSpec(target, mode, count, delay, times, surfaces)
-    elif "orange" not in names:
-        human = HumanSpec(mode="never")
-
-    return Scene(
-        name=name,
-        size=(sx, sy),
-        walls=tuple(walls),
-        furniture=tuple(furniture),
-        objects=tuple(objects),
-        start=start,
-        human=human,
-        description=description,
-        path=path,
-    )
+        return HumanSpec(target, mode, count, delay, times, surfaces)
 
 
 def surface_height(scene: Scene, spec: ObjectSpec) -> float:

@@ -184,6 +184,13 @@ def test_good_minimal_scene_parses() -> None:
         (GOOD.replace("size: [5, 5]", "size: [5, five]"), 1, "must be a number"),
         ("size: [5, 5]\nstart: [1, 1, 0]\nfurniture: [\n", 4, "not valid YAML"),
         (GOOD + "human: {target: banana}\n", 7, "names no object"),
+        (GOOD + "walls:\n  - {from: [0, 1]}\n", 8, "walls[0] has no 'to'"),
+        (GOOD + "walls:\n  - {from: [0, 1], to: [9, 1]}\n", 8, "walls[0].to (9.0, 1.0) lies outside the room"),
+        (GOOD.replace("type: table,", "type: shelf,"), 4, "a shelf needs 'levels'"),
+        (GOOD + "containers:\n  - {name: b, type: bowl, size: [0.2], on: t1, at: [3, 3]}\n", 8, "must have 2"),
+        (GOOD + "containers:\n  - {name: orange, type: bowl, size: [0.2, 0.1], on: t1, at: [3, 3]}\n", 6, "used"),
+        (GOOD + "human: {surfaces: [floor]}\n", 7, "is no table, counter or shelf"),
+        (GOOD + "human: {mode: at_times}\n", 7, "human.times is empty"),
     ],
 )
 def test_malformed_scenes_name_file_and_line(text: str, line: int, fragment: str) -> None:
