@@ -261,16 +261,17 @@ class SimDetector:
 class SimVerifierConfig:
     """How often the simulated verifier errs, as a function of how alike the framed object and the query are.
 
-    Likeness s is the cosine of the two labels' text embeddings (MiniLM here: red / green pepper 0.82, cup / mug
-    0.71, green pepper / green bowl 0.55, orange / tangerine 0.40). A box framing something other than the query
-    is accepted (a false accept) with probability
+    Likeness s is the cosine of the two labels' text embeddings (MiniLM here: red / green pepper 0.82, orange /
+    mandarin orange 0.78, cup / white mug 0.57, green pepper / green bowl 0.55, orange / tangerine 0.40). A box
+    framing something other than the query is accepted (a false accept) with probability
 
         p(s) = false_accept_floor + (false_accept_peak - false_accept_floor) * t ** exponent,
         t = clip((s - alike_from) / (1 - alike_from), 0, 1),
 
     so an unrelated object (s <= alike_from) or an empty box is taken for the target at the floor rate and a
-    near-synonym up to the peak rate. With the defaults: 0.17 for the other pepper, 0.11 for a mug asked as a cup,
-    0.05 for the green bowl asked as the green pepper, 0.02 for the tangerine asked as the orange.
+    near-synonym up to the peak rate. With the defaults: 0.17 for the other pepper, 0.15 for the mandarin orange
+    asked as the orange, 0.05 for the white mug asked as the cup or the green bowl asked as the green pepper, 0.015
+    for the tangerine asked as the orange (docs/localizer.md has the table).
 
     Attributes:
         false_accept_floor: false-accept probability for an unrelated object.
