@@ -70,7 +70,8 @@ def main() -> None:
     sim = res.sim
     print(
         f"S3 loop, seed {args.seed}: {sim.slam.path_m:.1f} m in {sim.time:.1f} s, {len(sim.slam.keyframes)} keyframes, "
-        f"{res.local_updates} local corrections"
+        f"{res.local_updates} local corrections ({sim.slam.slip_corrections} of them catching one of "
+        f"{sim.slam.slips} odometry slips)"
     )
     for t, e in res.errors[:: max(1, len(res.errors) // 12)]:
         print(f"  t = {t:5.1f} s   base position error {e:.3f} m")
