@@ -150,6 +150,7 @@ class Runner:
         # Parts that raised: nothing more is sent to them (a broken event log must not break the halt).
         self._broken: set[str] = set()
         self._observer_fault: _CycleError | None = None
+        self._aborted: BaseException | None = None  # a SystemExit met mid-run, raised again once all is written
 
     def request_stop(self, reason: str = "stop requested") -> None:
         """Ask the loop to halt the tree before its next tick (what the signal handlers do)."""
@@ -173,11 +174,12 @@ class Runner:
         finally:
             for signum, handler in previous.items():
                 signal.signal(signum, handler)
+        if self._aborted is not None:
+            raise self._aborted
         return result
 
     def _run_guarded(self) -> RunResult:
         """The tick cycles as one unit with one stop path."""
-        result: RunResult | None = None
         try:
             self._attach()
             result = self._tick_until_done()
@@ -187,9 +189,9 @@ class Runner:
             result = self._fault_result(fault)
         except Exception as exc:  # a bug in the runner itself: still stop the robot
             result = self._fault_result(_CycleError("runner", exc))
-        finally:
-            if result is None:  # SystemExit and the like: stop the robot, then let it go on
-                self._stop(RunResult("ERROR", "the run was aborted", cause="runner"))
+        except BaseException as exc:  # SystemExit and the like: stop and record, then run() lets it go on
+            self._aborted = exc
+            result = RunResult("ERROR", f"the run was aborted ({type(exc).__name__}: {exc})", cause="runner")
         if result.status != "SUCCESS":
             self._stop(result)
         return result

@@ -234,3 +234,17 @@ def test_a_skipped_root_has_not_completed_and_is_ticked_again(tmp_path: Path) ->
     _, saved, stops = run(tree, tmp_path, step=at_tick(3, lambda: env.set("ready", True)))
     assert (saved["status"], saved["ticks"]) == ("SUCCESS", 3)
     assert stops == []
+
+
+def test_a_system_exit_mid_run_still_stops_and_writes_the_result_then_goes_on(tmp_path: Path) -> None:
+    def leave() -> None:
+        raise SystemExit(3)
+
+    LOG.clear()
+    stops: list[str] = []
+    runner = Runner(build(DRIVING), on_stop=stops.append, result_dir=tmp_path, step=at_tick(2, leave))
+    with pytest.raises(SystemExit):
+        runner.run()
+    saved = json.loads((tmp_path / "result.json").read_text())
+    assert "drive stopped" in LOG and len(stops) == 1
+    assert (saved["status"], saved["cause"]) == ("ERROR", "runner") and "SystemExit" in saved["reason"]
