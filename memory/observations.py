@@ -237,6 +237,7 @@ class ObservationStore:
         self._bytes = sum(o.nbytes() for o in observations)
         self._n_keyframes = sum(int(o.is_keyframe) for o in observations)
         self.pruned = []
+        self.newest_pruned_time = -np.inf
 
     def set_pose(self, obs_id: int, pose: np.ndarray) -> None:
         """Record that an observation is now integrated with `pose`."""

@@ -46,6 +46,7 @@ class SnapshotParts:
         next_id: the id the next frame gets by default.
         last_time: the latest observation time.
         last_keyframe: the id of the latest keyframe (the reference of the next intermediate frame).
+        newest_pruned_time: the latest time of any pruned observation (-inf: none).
     """
 
     config: MemoryConfig
@@ -55,6 +56,7 @@ class SnapshotParts:
     next_id: int
     last_time: float
     last_keyframe: int | None
+    newest_pruned_time: float = -np.inf
 
 
 def _observation_records(observations: list[Observation], arrays: dict[str, np.ndarray]) -> list[dict[str, Any]]:
@@ -105,6 +107,7 @@ def save_snapshot(path: Path, parts: SnapshotParts) -> None:
         "next_id": parts.next_id,
         "last_time": parts.last_time,
         "last_keyframe": parts.last_keyframe,
+        "newest_pruned_time": parts.newest_pruned_time if np.isfinite(parts.newest_pruned_time) else None,
         "observations": _observation_records(parts.observations, arrays),
     }
     arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
@@ -182,6 +185,7 @@ def load_snapshot(path: Path) -> SnapshotParts:
                 )
             removals = {k[3:]: np.array(data[k]) for k in data.files if k.startswith("rm_")}
             last_kf = meta.get("last_keyframe")
+            pruned_t = meta.get("newest_pruned_time")
             return SnapshotParts(
                 config=MemoryConfig.from_dict(meta["config"]),
                 voxels={k[4:]: np.array(data[k]) for k in data.files if k.startswith("vox_")},
@@ -190,6 +194,7 @@ def load_snapshot(path: Path) -> SnapshotParts:
                 next_id=int(meta["next_id"]),
                 last_time=float(meta["last_time"]),
                 last_keyframe=int(last_kf) if last_kf is not None else None,
+                newest_pruned_time=float(pruned_t) if pruned_t is not None else -np.inf,
             )
     except SnapshotError:
         raise

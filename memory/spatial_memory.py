@@ -470,6 +470,7 @@ class SpatialMemory:
             next_id=self._next_id,
             last_time=self.last_time,
             last_keyframe=self._last_keyframe,
+            newest_pruned_time=self.observations.newest_pruned_time,
         )
         save_snapshot(Path(path), parts)
 
@@ -486,6 +487,7 @@ class SpatialMemory:
         if parts.removals is not None:
             memory.removals.load_state(parts.removals)
         memory.observations.replace_all(parts.observations)
+        memory.observations.newest_pruned_time = parts.newest_pruned_time
         memory._next_id = parts.next_id
         memory.last_time = parts.last_time
         memory._last_keyframe = parts.last_keyframe
