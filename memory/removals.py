@@ -53,12 +53,17 @@ class RemovalTable:
 class RemovalLog:
     """The removal records of a memory (see the module docstring)."""
 
+    FOLD_EVERY = 32  # pruned observations whose records wait before one fold (a fold sorts the whole table)
+
     def __init__(self) -> None:
         self._by_obs: dict[int, tuple[float, np.ndarray]] = {}
+        self._pending: list[tuple[float, np.ndarray]] = []  # records of pruned observations not folded yet
+        self._oldest_stored: float | None = None
         self._folded = RemovalTable.build(np.zeros(0, np.int64), np.zeros(0))
 
     def __len__(self) -> int:
-        return sum(k.size for _, k in self._by_obs.values()) + int(self._folded.keys.size)
+        held = [k for _, k in self._by_obs.values()] + [k for _, k in self._pending]
+        return sum(k.size for k in held) + int(self._folded.keys.size)
 
     def record(self, obs_id: int, t: float, keys: np.ndarray) -> None:
         """Remember that observation `obs_id` (time `t`) removed the voxels with these keys (added to any earlier
@@ -77,37 +82,46 @@ class RemovalLog:
 
     def fold(self, pruned: list[int], oldest_stored: float | None) -> None:
         """Fold the records of pruned observations into the per-cell table; forget records older than
-        `oldest_stored` (the time of the oldest observation still stored; None: nothing is stored)."""
-        if not pruned:
-            return
-        parts_k, parts_t = [self._folded.keys], [self._folded.times]
+        `oldest_stored` (the time of the oldest observation still stored; None: nothing is stored).
+
+        The fold itself waits until `FOLD_EVERY` pruned observations are pending (the records stay in use)."""
         for oid in pruned:
             rec = self._by_obs.pop(oid, None)
             if rec is not None:
-                parts_k.append(rec[1])
-                parts_t.append(np.full(rec[1].size, rec[0]))
-        table = RemovalTable.build(np.concatenate(parts_k), np.concatenate(parts_t))
-        if oldest_stored is None:
+                self._pending.append(rec)
+        self._oldest_stored = oldest_stored
+        if len(self._pending) >= self.FOLD_EVERY:
+            self._fold_pending()
+
+    def _fold_pending(self) -> None:
+        keys = [self._folded.keys, *(k for _, k in self._pending)]
+        times = [self._folded.times, *(np.full(k.size, t) for t, k in self._pending)]
+        self._pending = []
+        table = RemovalTable.build(np.concatenate(keys), np.concatenate(times))
+        if self._oldest_stored is None:
             table = RemovalTable.build(np.zeros(0, np.int64), np.zeros(0))
         else:
-            useful = table.times > oldest_stored
+            useful = table.times > self._oldest_stored
             table = RemovalTable(table.keys[useful], table.times[useful])
         self._folded = table
 
     def table(self) -> RemovalTable:
         """The latest removal time per cell over every record."""
-        keys = [self._folded.keys, *(k for _, k in self._by_obs.values())]
-        times = [self._folded.times, *(np.full(k.size, t) for t, k in self._by_obs.values())]
+        records = [*self._by_obs.values(), *self._pending]
+        keys = [self._folded.keys, *(k for _, k in records)]
+        times = [self._folded.times, *(np.full(k.size, t) for t, k in records)]
         return RemovalTable.build(np.concatenate(keys), np.concatenate(times))
 
     def nbytes(self) -> int:
         """Bytes held by the records."""
-        per_obs = sum(k.nbytes + 16 for _, k in self._by_obs.values())
+        per_obs = sum(k.nbytes + 16 for _, k in [*self._by_obs.values(), *self._pending])
         return int(per_obs + self._folded.keys.nbytes + self._folded.times.nbytes)
 
     # ---------------------------------------------------------------- snapshot support
     def state(self) -> dict[str, np.ndarray]:
-        """The records as flat arrays (for snapshots)."""
+        """The records as flat arrays (for snapshots; pending records are folded first)."""
+        if self._pending:
+            self._fold_pending()
         ids = np.array(list(self._by_obs), np.int64)
         times = np.array([t for t, _ in self._by_obs.values()], np.float64)
         sizes = np.array([k.size for _, k in self._by_obs.values()], np.int64)
