@@ -65,21 +65,7 @@ def stale_references(doc: Path) -> list[str]:
     return stale
 
 
-#: Stale references in pages other engineers own, reported to them; each test turns red once it is fixed, and
-#: the entry must go.
-KNOWN_STALE = {
-    "docs/localizer.md": "line 117 names dream_bt/cli.py, which moved to dream_bt/app/cli.py",
-}
-
-
-def _case(doc: Path) -> object:
-    name = str(doc.relative_to(ROOT))
-    if name in KNOWN_STALE:
-        return pytest.param(doc, id=name, marks=pytest.mark.xfail(strict=True, reason=KNOWN_STALE[name]))
-    return pytest.param(doc, id=name)
-
-
-@pytest.mark.parametrize("doc", [_case(d) for d in DOCS])
+@pytest.mark.parametrize("doc", DOCS, ids=lambda d: str(d.relative_to(ROOT)))
 def test_docs_name_only_files_that_exist(doc: Path) -> None:
     stale = stale_references(doc)
     assert stale == [], "\n".join(stale)
