@@ -1,8 +1,9 @@
 """Scene files: their loader with ``path:line:`` errors, and (re-exported) the data a simulated world is built from.
 
-A scene is a YAML mapping; `docs/simulator.md` documents every key. The loader works on the node tree of
-`yaml.compose` (`drivers.sim.scene_reader`), so that every error names the file and line of the value at fault,
-and raises `SceneError` (a `ValueError` whose ``str()`` is one paragraph). The dataclasses it builds live in
+A scene is a YAML mapping; `docs/simulator.md` documents every key. The loader reads it with the one reader of
+files a user writes (`dream_bt.userfile`, which refuses hostile YAML before composing) and checks the node tree
+with `drivers.sim.scene_reader`, so that every error names the file and line of the value at fault, and raises
+`SceneError` (a `ValueError` whose ``str()`` is one paragraph). The dataclasses it builds live in
 `drivers.sim.scene_model`; they are importable from here too, as they always were.
 """
 
@@ -14,6 +15,7 @@ from pathlib import Path
 
 import yaml
 
+from dream_bt.userfile import UserFileError, compose_yaml
 from drivers.interfaces import Pose2D
 from drivers.sim.scene_model import (
     CHAIR_SEAT_HEIGHT,
@@ -123,12 +125,11 @@ def _compose(text: str, path: str) -> yaml.Node:
     Raises:
         SceneError: the text is not YAML or is empty.
     """
+    # The one reader of files a user writes: it refuses alias bombs, deep nesting and huge values first.
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as e:
-        mark = e.problem_mark or e.context_mark
-        line = mark.line + 1 if mark is not None else 1
-        raise SceneError(path, line, f"not valid YAML: {e.problem or e}") from e
+        root = compose_yaml(text, path)
+    except UserFileError as e:
+        raise SceneError(path, e.line or 1, e.message) from None
     if root is None:
         raise SceneError(path, 1, "the scene file is empty; expected a mapping with size, furniture, objects, start")
     return root

@@ -12,14 +12,14 @@ from typing import Any
 
 import yaml
 
+from dream_bt.userfile import UserFileError
 
-class SceneError(ValueError):
+
+class SceneError(UserFileError):
     """A malformed scene file. ``str()`` is one paragraph: ``path:line: what is wrong; what was expected``."""
 
     def __init__(self, path: str, line: int, message: str) -> None:
-        super().__init__(f"{path}:{line}: {message}")
-        self.path = path
-        self.line = line
+        super().__init__(message, path, line)
 
 
 class NodeReader:

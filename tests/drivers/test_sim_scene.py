@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -182,7 +183,7 @@ def test_good_minimal_scene_parses() -> None:
         (GOOD.replace("start: [1, 1, 0]", "start: [1, 1]"), 2, "must have 3 numbers"),
         (GOOD + "bogus: 1\n", 7, "unknown key 'bogus'"),
         (GOOD.replace("size: [5, 5]", "size: [5, five]"), 1, "must be a number"),
-        ("size: [5, 5]\nstart: [1, 1, 0]\nfurniture: [\n", 4, "not valid YAML"),
+        ("size: [5, 5]\nstart: [1, 1, 0]\nfurniture: [\n", 4, "malformed YAML"),
         (GOOD + "human: {target: banana}\n", 7, "names no object"),
         (GOOD + "walls:\n  - {from: [0, 1]}\n", 8, "walls[0] has no 'to'"),
         (GOOD + "walls:\n  - {from: [0, 1], to: [9, 1]}\n", 8, "walls[0].to (9.0, 1.0) lies outside the room"),
@@ -199,6 +200,18 @@ def test_malformed_scenes_name_file_and_line(text: str, line: int, fragment: str
     assert fragment in str(e)
     assert "\n" not in str(e)
     assert isinstance(e, ValueError)
+
+
+def test_hostile_scene_files_are_refused_by_the_one_user_file_reader() -> None:
+    # Scene files are written by users like trees and configurations, so they get the same guard: an alias
+    # bomb or a thousands-deep nesting is refused from the event stream, quickly, with the file and line.
+    bomb = GOOD + "x: &a [1, 1]\ny: &b [*a, *a]\nz: [*b, *b]\n"
+    deep = "size: " + "[" * 3000 + "]" * 3000 + "\n"
+    for text, words in ((bomb, "aliases"), (deep, "nested")):
+        start = time.monotonic()
+        e = _err(text)
+        assert time.monotonic() - start < 1.0
+        assert str(e).startswith("bad.yaml:") and words in str(e), str(e)
 
 
 def test_cli_list_png_frame_and_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
