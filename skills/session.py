@@ -81,7 +81,11 @@ class SimSession:
         encoder = SimImageEncoder(text, frames, seed=seed)
         memory = SpatialMemory(dataclasses.replace(memory_config or MemoryConfig(), feature_dim=encoder.dim))
         localizer = HybridLocalizer(
-            memory, text, SimDetector(text, frames, seed=seed), SimVerifier(frames, seed=seed), localizer_config
+            memory,
+            text,
+            SimDetector(text, frames, seed=seed),
+            SimVerifier(frames, text_encoder=text, seed=seed),
+            localizer_config,
         )
         return cls(sim, memory, localizer, SimPerception(sim, memory, encoder, frames), config)
 
