@@ -20,7 +20,7 @@ behind them is seen only from afar or not at all. Without `relocations` the huma
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -100,23 +100,43 @@ class RelocationCheck:
     voxels_new_place: int = 0
 
 
-def voxels_at(memory: SpatialMemory, centre: Sequence[float], extents: Sequence[float], margin: float) -> int:
-    """Memory voxels where an object stands or stood: above its support, within `margin` of its footprint.
+def voxels_at(
+    memory: SpatialMemory,
+    true_poses: Mapping[int, np.ndarray],
+    centre: Sequence[float],
+    extents: Sequence[float],
+    margin: float,
+) -> int:
+    """Memory voxels where an object stands or stood (true place): above its support, within `margin` of it.
 
-    The box spans the object's height, from 2 cm above its support's top (the support's own surface voxels stay
-    out) to one voxel above the object, and its horizontal half extent plus `margin` (room for the SLAM error of
-    the frames that saw it and for the voxel grid).
+    A voxel lies where SLAM put it. To compare it with the truth, it is carried into the true world frame through
+    the pose error of the last frame that saw it (true pose ∘ integration pose⁻¹), as the localizer benchmark's
+    scoring does; voxels of frames without a true pose stay where they are. The box spans the object's height,
+    from 2 cm above its support's top (the support's own surface voxels stay out) to one voxel above the object,
+    and its horizontal half extent plus `margin`.
 
     Args:
         memory: the memory.
+        true_poses: frame id (observation id) → true camera pose, for scoring.
         centre: the object's true centre (x, y, z).
         extents: its true extents (x, y, z), upright.
-        margin: horizontal slack in metres.
+        margin: horizontal slack in metres (the voxel grid and the depth noise).
     """
     if len(memory.voxels) == 0:
         return 0
-    pos = memory.voxels.positions()
     x, y, z = (float(v) for v in centre)
+    pos = memory.voxels.positions()
+    near = np.flatnonzero((np.hypot(pos[:, 0] - x, pos[:, 1] - y) < 1.0) & (np.abs(pos[:, 2] - z) < 0.5))
+    if near.size == 0:
+        return 0
+    pos, images = pos[near].astype(np.float64), memory.voxels.image_ids()[near]  # both in key order
+    for image in np.unique(images).tolist():
+        obs = memory.observations.get(int(image))
+        if obs is None or int(image) not in true_poses:
+            continue
+        error = true_poses[int(image)] @ np.linalg.inv(obs.pose)
+        rows = images == image
+        pos[rows] = pos[rows] @ error[:3, :3].T + error[:3, 3]
     half_h = float(extents[2]) / 2.0
     radius = max(float(extents[0]), float(extents[1])) / 2.0 + margin
     bottom, top = z - half_h + 0.02, z + half_h + memory.config.voxel_size
@@ -124,8 +144,8 @@ def voxels_at(memory: SpatialMemory, centre: Sequence[float], extents: Sequence[
     return int(np.count_nonzero(inside))
 
 
-OLD_PLACE_MARGIN_M = 0.15
-"""Horizontal slack of the old-place check: the SLAM error of the frames that saw the object, plus a voxel."""
+OLD_PLACE_MARGIN_M = 0.05
+"""Horizontal slack of the old-place check: one voxel (the voxels are carried into the true frame first)."""
 
 
 @dataclass
@@ -163,8 +183,8 @@ class TourRecord:
         for check in self.relocations:
             move = check.relocation
             extents = self.sim.scene.object(move.name).extents
-            check.voxels_after = voxels_at(self.memory, move.from_xyz, extents, OLD_PLACE_MARGIN_M)
-            check.voxels_new_place = voxels_at(self.memory, move.to_xyz, extents, OLD_PLACE_MARGIN_M)
+            check.voxels_after = voxels_at(self.memory, self.true_poses, move.from_xyz, extents, OLD_PLACE_MARGIN_M)
+            check.voxels_new_place = voxels_at(self.memory, self.true_poses, move.to_xyz, extents, OLD_PLACE_MARGIN_M)
 
 
 def instance_labels(sim: Simulator) -> dict[int, str]:
@@ -236,7 +256,7 @@ class TourDriver:
         moves = self.sim.ground_truth.relocations()
         for move in moves[len(self.r.relocations) :]:
             extents = self.sim.scene.object(move.name).extents
-            before = voxels_at(self.r.memory, move.from_xyz, extents, OLD_PLACE_MARGIN_M)
+            before = voxels_at(self.r.memory, self.r.true_poses, move.from_xyz, extents, OLD_PLACE_MARGIN_M)
             self.r.relocations.append(RelocationCheck(move, before))
 
     # ------------------------------------------------------------ motion

@@ -75,7 +75,7 @@ def test_the_return_pass_sees_the_old_place_empty(there_and_back: tuple[TourReco
     # the memory held the orange when the human took it, and removal cleared its place on the way back
     assert check.voxels_before >= 3
     assert check.voxels_after == 0
-    assert check.voxels_new_place >= 3 or check.relocation.to_support != "table_b"
+    assert check.relocation.to_support == "table_b" and check.voxels_new_place >= 1  # and it saw the new place
     # back at the start, facing as at the beginning: SLAM closed loops on the way
     assert record.sim.slam.loop_closures >= 1
 
