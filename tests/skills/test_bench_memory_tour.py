@@ -114,3 +114,11 @@ def test_a_negative_relocation_count_is_bad_input(capsys: pytest.CaptureFixture[
     assert run_bench_memory(parser.parse_args(["--relocations", "-1"])) == 2
     err = capsys.readouterr().err
     assert "--relocations is -1; expected 0 or more" in err and "Traceback" not in err
+
+
+def test_a_pose_graph_without_a_log_is_bad_input(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    parser = argparse.ArgumentParser()
+    add_bench_memory_arguments(parser)
+    assert run_bench_memory(parser.parse_args(["--posegraph", str(tmp_path / "g.jsonl")])) == 2
+    err = capsys.readouterr().err
+    assert "--posegraph needs a LOG_DIR" in err and "Traceback" not in err
