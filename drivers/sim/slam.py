@@ -38,8 +38,8 @@ class SlamConfig:
     N(0, ``slip_sigma_m``) along the motion, a third of that across it, and N(0, ``slip_sigma_deg``) in yaw. Local
     registration against the map catches the jump ``slip_detect_keyframes`` keyframes later and moves the
     keyframes made since the slip back by it (a `PoseGraphUpdate` with ``loop_closure=False``), leaving them the
-    odometry drift; a loop closure before that removes the slip with the drift. With the defaults a slip happens every 20 m on average and
-    half of them exceed 0.1 m, the threshold at which a memory must refresh the keyframes.
+    odometry drift; a loop closure before that removes the slip with the drift. With the defaults a slip happens
+    every 20 m on average and half of them exceed 0.1 m, the threshold at which a memory must refresh keyframes.
     """
 
     trans_sigma_per_sqrt_m: float = 0.02
@@ -144,7 +144,7 @@ class SlamModel:
     _scale: float = 1.0
     _map_from_odom: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))
     _last_loop_index: int = -(10**9)
-    _slip_rng: np.random.Generator = field(default_factory=np.random.default_rng)
+    _slip_rng: np.random.Generator = field(init=False)  # spawned from `rng` in __post_init__
     _path_at_tick: float = 0.0
     _heading: tuple[float, float] = (1.0, 0.0)  # the direction of the last motion, base frame
     _slip: _PendingSlip | None = None
