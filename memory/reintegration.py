@@ -89,7 +89,7 @@ class Reintegrator:
         kept = self.removals.table()
         order = sorted(targets, key=lambda o: o.obs_id)
         later = sorted(witnesses, key=lambda o: o.obs_id)
-        touched: list[np.ndarray] = []  # keys merged so far (a witness looks only at their voxels)
+        touched = np.zeros(0, bool)  # slots merged into so far (a witness looks only at these voxels)
         size = max((o.features.shape[0] * o.features.shape[1] for o in order if o.features is not None), default=0)
         buffers = [np.empty((size, self.config.feature_dim), np.float32) for _ in range(3)]  # merging + two ahead
         with ThreadPoolExecutor(max_workers=1) as pool:
@@ -108,7 +108,8 @@ class Reintegrator:
                     w += 1
                 if ready is not None:
                     self._put_back(ready)
-                    touched.append(ready[2].keys)
+                    if later:
+                        touched = self._mark(touched, ready[2].keys)
             for witness in later[w:]:
                 self._witness(witness, touched)
 
@@ -191,15 +192,24 @@ class Reintegrator:
         self.voxels.merge(frame, obs.obs_id, obs.is_keyframe, obs.timestamp)
         self.observations.set_pose(obs.obs_id, pose)
 
-    def _witness(self, obs: Observation, touched: list[np.ndarray]) -> None:
+    def _mark(self, touched: np.ndarray, keys: np.ndarray) -> np.ndarray:
+        """`touched` with the slots of `keys` set (grown as the map grew)."""
+        _, slots = self.voxels.lookup(keys)
+        if slots.size and slots.max() >= touched.size:
+            grown = np.zeros(int(slots.max()) + 1 + 1024, bool)
+            grown[: touched.size] = touched
+            touched = grown
+        touched[slots] = True
+        return touched
+
+    def _witness(self, obs: Observation, touched: np.ndarray) -> None:
         """A later observation's removal, re-run on the voxels the rebuild touched so far (older evidence only)."""
-        if not touched:
+        slots = self.voxels.alive_slots(touched)  # a touched voxel removed since is skipped
+        if slots.size == 0:
             return
         depth = obs.decode_depth_strided()
         if depth is None:
             return
-        _, found = self.voxels.lookup(np.concatenate(touched))
-        slots = np.unique(found)  # a voxel several rebuilt frames touched is tested once
         cfg = self.config
         removed = self.voxels.removal_slots(
             depth,

@@ -327,6 +327,11 @@ class VoxelMap:
         """Slots of all voxels, in key order (a copy)."""
         return self._index_slots.copy()
 
+    def alive_slots(self, mask: np.ndarray) -> np.ndarray:
+        """The occupied slots among those set in `mask` (a bool array over slots, any length)."""
+        n = min(mask.size, self._alive.size)
+        return np.flatnonzero(mask[:n] & self._alive[:n])
+
     def keys(self, slots: np.ndarray) -> np.ndarray:
         """Voxel keys of `slots`."""
         return self._keys[slots]
