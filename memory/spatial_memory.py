@@ -289,33 +289,11 @@ class SpatialMemory:
                 listed in the report's `ignored`.
         """
         start = time.perf_counter()
-        optimised: dict[int, np.ndarray] = {}
-        ignored: list[int] = []
-        for oid, pose in poses.items():
-            obs = self.observations.get(int(oid))
-            if obs is None or not obs.is_keyframe:
-                ignored.append(int(oid))
-                continue
-            p = orthonormalize_pose(np.asarray(pose, dtype=np.float64))
-            optimised[obs.obs_id] = p
-            obs.optimised_pose = p.copy()
-        for obs in self.observations:
-            follow = self._followed_pose(obs)
-            if follow is not None and not obs.is_keyframe:
-                obs.optimised_pose = follow
+        optimised, ignored = self._record_poses(poses)
         keyframes = self.observations.keyframes()
         decision = decide([o.obs_id for o in keyframes], {o.obs_id: o.pose for o in keyframes}, optimised, self.config)
-        targets: list[Observation] = []
-        if decision.branch == RmpBranch.GLOBAL:
-            targets = [o for o in self.observations if o.depth_png is not None and self._followed_pose(o) is not None]
-        elif decision.branch in (RmpBranch.REGIONAL, RmpBranch.LOCAL):
-            moved = set(decision.refresh)
-            targets = [
-                o
-                for o in self.observations
-                if o.depth_png is not None and (o.obs_id in moved or (not o.is_keyframe and o.reference in moved))
-            ]
         reset = decision.branch == RmpBranch.GLOBAL
+        targets = self._targets(decision)
         if targets:
             ids = {o.obs_id for o in targets}
             first = min(ids)
@@ -330,7 +308,40 @@ class SpatialMemory:
         elif reset:
             self.voxels.clear()
         n_inter = sum(1 for o in targets if not o.is_keyframe)
-        return RmpReport(decision, len(targets), time.perf_counter() - start, n_inter, sorted(ignored))
+        return RmpReport(decision, len(targets), time.perf_counter() - start, n_inter, ignored)
+
+    def _record_poses(self, poses: Mapping[int, np.ndarray]) -> tuple[dict[int, np.ndarray], list[int]]:
+        """Give the named stored keyframes their optimised poses and the intermediate frames the poses they follow
+        from them; returns (the keyframes' optimised poses, the ids that are not stored keyframes)."""
+        optimised: dict[int, np.ndarray] = {}
+        ignored: list[int] = []
+        for oid, pose in poses.items():
+            obs = self.observations.get(int(oid))
+            if obs is None or not obs.is_keyframe:
+                ignored.append(int(oid))
+                continue
+            p = orthonormalize_pose(np.asarray(pose, dtype=np.float64))
+            optimised[obs.obs_id] = p
+            obs.optimised_pose = p.copy()
+        for obs in self.observations:
+            follow = self._followed_pose(obs)
+            if follow is not None and not obs.is_keyframe:
+                obs.optimised_pose = follow
+        return optimised, sorted(ignored)
+
+    def _targets(self, decision: RmpDecision) -> list[Observation]:
+        """The stored observations (with depth) that the decision rebuilds: for the global branch every one whose
+        pose can be rebuilt; for the refreshes the moved keyframes of the window and their intermediate frames."""
+        if decision.branch == RmpBranch.GLOBAL:
+            return [o for o in self.observations if o.depth_png is not None and self._followed_pose(o) is not None]
+        if decision.branch not in (RmpBranch.REGIONAL, RmpBranch.LOCAL):
+            return []
+        moved = set(decision.refresh)
+        return [
+            o
+            for o in self.observations
+            if o.depth_png is not None and (o.obs_id in moved or (not o.is_keyframe and o.reference in moved))
+        ]
 
     def _followed_pose(self, obs: Observation) -> np.ndarray | None:
         """The pose the pose graph gives an observation now: a keyframe's optimised pose, an intermediate frame's
