@@ -16,8 +16,9 @@ from typing import Any, TextIO
 from dream_bt.exit_status import ExitStatus
 
 #: The parts of a run whose fault ends it with ERROR (``RunResult.cause``). "tree" is the tree as written (a
-#: script, a port without a value: bad input, exit 2); "leaf" is a node's own code raising.
-CAUSES = ("tree", "leaf", "clock", "step", "event log", "live view", "halt", "on_stop", "runner")
+#: script, a port without a value: bad input, exit 2); "leaf" is a node's own code raising; "setup" a leaf's
+#: ``setup`` raising before the first tick.
+CAUSES = ("tree", "leaf", "setup", "clock", "step", "event log", "live view", "halt", "on_stop", "runner")
 
 
 @dataclass

@@ -2,8 +2,8 @@
 
 Each step is its own function: read the task and the settings, load and build the tree, prepare the run
 folder, start the backend's session, run, and keep what the session leaves. The runner owns the one stop
-path (``dream_bt.runner``); what runs before it (a session started, a leaf's ``setup`` that raises) stops
-the session itself.
+path (``dream_bt.runner``); when a leaf's ``setup`` raises before the first tick, this module stops the
+session and writes ``result.json`` itself (cause "setup").
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from dream_bt.liveview import LiveView
 from dream_bt.mocking import apply_mock_rules, load_mock_rules
 from dream_bt.nodes.base import TreeContext
 from dream_bt.registry import NodeRegistry
+from dream_bt.result import RunResult, write_result
 from dream_bt.runner import Runner, default_clock, print_result
 from dream_bt.treemodel import TreeLibrary
 
@@ -52,7 +53,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     environment = ScopeEnvironment(tree.scope)
     for key, value in settings.task.blackboard().items():
         environment.set(key, value)
-    session = start_session(args, settings.config, tree)
+    session = start_session(args, settings.config, tree, run_dir)
+    if isinstance(session, RunResult):  # a leaf's setup failed: the robot is stopped and result.json says why
+        print_result(session)
+        return session.exit_code
     runner = Runner(
         tree,
         rate_hz=settings.rate_hz,
@@ -151,11 +155,13 @@ def prepare_run_folder(args: argparse.Namespace, task: Task, library: TreeLibrar
     return run_dir
 
 
-def start_session(args: argparse.Namespace, config: DreamConfig, tree: BuiltTree) -> Any:
+def start_session(args: argparse.Namespace, config: DreamConfig, tree: BuiltTree, run_dir: Path) -> Any:
     """The backend's session (the simulator for ``--backend sim``), its resources handed to the leaves.
 
     Returns:
-        The session, or ``None`` without a robot (``--backend none``).
+        The session, or ``None`` without a robot (``--backend none``), or, when a leaf's ``setup`` raised, the
+        run's result (ERROR, cause "setup"; INTERRUPTED on Ctrl-C), already written to ``result.json`` in
+        ``run_dir`` after the session's devices were stopped.
 
     Raises:
         CommandError: a scene file that cannot be used (bad input).
@@ -169,13 +175,32 @@ def start_session(args: argparse.Namespace, config: DreamConfig, tree: BuiltTree
     except ValueError as exc:  # a malformed scene file (path:line: ...), a start pose in furniture
         tree.dispose()
         raise CommandError(str(exc)) from None
+    started = time.monotonic()
     try:
         tree.setup(**session.resources())
-    except BaseException:
-        session.stop("a leaf's setup failed")  # the session is up: leave its devices stopped
-        tree.dispose()
-        raise
+    except (Exception, KeyboardInterrupt) as exc:
+        return _setup_failed(session, tree, run_dir, exc, time.monotonic() - started)
     return session
+
+
+def _setup_failed(session: Any, tree: BuiltTree, run_dir: Path, exc: BaseException, seconds: float) -> RunResult:
+    """Stop the session's devices after a leaf's ``setup`` raised, and keep the reason in ``result.json``."""
+    interrupted = isinstance(exc, KeyboardInterrupt)
+    reason = "interrupted during setup" if interrupted else f"a leaf's setup failed: {type(exc).__name__}: {exc}"
+    result = RunResult(
+        status="INTERRUPTED" if interrupted else "ERROR",
+        reason=reason,
+        tree=tree.tree_id,
+        wall_time_s=seconds,
+        cause="" if interrupted else "setup",
+    )
+    try:
+        session.stop(reason)  # the session is up: leave its devices stopped
+    except Exception as stop_exc:
+        result.errors.append(f"the robot's stop failed: {type(stop_exc).__name__}: {stop_exc}")
+    tree.dispose()
+    write_result(result, run_dir)
+    return result
 
 
 def _save_map(session: Any, path: Path) -> None:

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
@@ -13,8 +15,10 @@ from py_trees.common import Status
 from dream_bt.app.config import DreamConfig
 from dream_bt.app.run import start_session
 from dream_bt.builder import build_tree
+from dream_bt.exit_status import ExitStatus
 from dream_bt.nodes.base import BTAction
 from dream_bt.registry import default_registry
+from dream_bt.result import RunResult
 from dream_bt.testing import library_from_source
 
 
@@ -46,7 +50,9 @@ class FakeSession:
         FakeSession.stops.append(reason)
 
 
-def test_a_leaf_setup_that_raises_leaves_the_session_stopped(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_leaf_setup_that_raises_leaves_the_session_stopped_and_says_why(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
     monkeypatch.setitem(sys.modules, "skills.session", SimpleNamespace(SimSession=FakeSession))
     registry = default_registry()
     registry.register(NeedsACamera, origin="test")
@@ -54,12 +60,16 @@ def test_a_leaf_setup_that_raises_leaves_the_session_stopped(monkeypatch: pytest
     tree = build_tree(library, registry)
     args = argparse.Namespace(backend="sim", scene="S1", seed=0)
     FakeSession.stops = []
-    with pytest.raises(RuntimeError, match="no wrist camera"):
-        start_session(args, DreamConfig(), tree)
-    assert FakeSession.stops == ["a leaf's setup failed"]
+    result = start_session(args, DreamConfig(), tree, tmp_path)
+    assert isinstance(result, RunResult)
+    assert FakeSession.stops == [result.reason]
+    assert "no wrist camera" in result.reason
+    assert (result.status, result.cause, result.exit_code) == ("ERROR", "setup", ExitStatus.FAILURE)
+    written = json.loads((tmp_path / "result.json").read_text())
+    assert written["status"] == "ERROR" and written["cause"] == "setup" and "no wrist camera" in written["reason"]
 
 
 def test_without_a_robot_there_is_no_session() -> None:
     library = library_from_source('<root BTCPP_format="4"><BehaviorTree ID="T"><AlwaysSuccess/></BehaviorTree></root>')
     tree = build_tree(library, default_registry())
-    assert start_session(argparse.Namespace(backend="none"), DreamConfig(), tree) is None
+    assert start_session(argparse.Namespace(backend="none"), DreamConfig(), tree, Path("unused")) is None
