@@ -1,0 +1,132 @@
+"""The planning grid of the navigation skills: inflated obstacles, unknown cells closed, a clearance cost.
+
+From a `GridMaps` (DREAM Sec. III-B: obstacle / navigable / frontier cells) this builds what A* and Dijkstra
+search on:
+
+* lethal cells: every cell whose centre lies within the inflation radius r = half width + footprint margin of an
+  obstacle cell's centre (`scipy.ndimage.distance_transform_edt`), so the base's centre can go anywhere else;
+* closed cells: unknown cells (nothing observed there, so nothing says the floor is free) are not traversed by
+  paths; frontier cells are unknown too, so a planner may open the one it aims at (`Costmap.goal_ok`);
+* the cost of entering a free navigable cell, an integer because tcod searches integer graphs:
+
+      cost = base_cost + round(clearance_weight * exp(-(d - r) / clearance_decay))
+
+  with d the distance (m) from the cell's centre to the nearest obstacle cell's centre. Right at the inflation
+  edge a cell costs base_cost + clearance_weight, and the extra cost halves every 0.69 * clearance_decay metres,
+  so a path takes a detour of a few cells to stay off furniture when the room allows one (Nav2's inflation layer
+  uses the same exponential decay), yet still squeezes through a narrow door when that is the only way.
+
+The grid's plane must be the world's x-y plane (up = +z): the skills' poses are `drivers.interfaces.Pose2D`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+
+from memory.maps2d import GridMaps
+
+CARDINAL_COST = 70
+"""tcod edge multiplier of a horizontal or vertical step (70 : 99 is 1 : 1.4143, within 0.01 % of sqrt 2)."""
+DIAGONAL_COST = 99
+"""tcod edge multiplier of a diagonal step."""
+
+
+@dataclass(frozen=True)
+class Costmap:
+    """A planning grid over a `GridMaps`.
+
+    Attributes:
+        grids: the maps it was built from.
+        cost: (ni, nj) int32 cost of entering each cell; 0 where a path may not go (lethal or unknown).
+        lethal: (ni, nj) bool, obstacle cells and the cells within `inflation_radius` of one.
+        clearance: (ni, nj) metres from each cell's centre to the nearest obstacle cell's centre (inf: none).
+        inflation_radius: r in metres.
+        base_cost: the cost of a free cell far from every obstacle (the minimum of `cost` where positive).
+    """
+
+    grids: GridMaps
+    cost: np.ndarray
+    lethal: np.ndarray
+    clearance: np.ndarray
+    inflation_radius: float
+    base_cost: int
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(ni, nj)."""
+        return self.grids.shape
+
+    @property
+    def traversable(self) -> np.ndarray:
+        """(ni, nj) bool: cells a path may cross (navigable and not lethal)."""
+        return self.cost > 0
+
+    def cell_of(self, xy: tuple[float, float] | np.ndarray) -> tuple[int, int]:
+        """The [i, j] cell under a world (x, y) point (possibly outside the grid)."""
+        p = np.array([float(xy[0]), float(xy[1]), self.grids.floor_height])
+        ij = self.grids.to_cell(p)[0]
+        return (int(ij[0]), int(ij[1]))
+
+    def in_bounds(self, cell: tuple[int, int]) -> bool:
+        """Whether `cell` lies inside the grid."""
+        return 0 <= cell[0] < self.shape[0] and 0 <= cell[1] < self.shape[1]
+
+    def world_of(self, cells: np.ndarray) -> np.ndarray:
+        """(n, 2) world (x, y) of the centres of (n, 2) cells."""
+        return self.grids.to_world(np.asarray(cells).reshape(-1, 2))[:, :2]
+
+    def goal_ok(self, cell: tuple[int, int]) -> bool:
+        """Whether the base may stop at `cell`: traversable, or a frontier cell outside the inflation."""
+        i, j = cell
+        return bool(self.cost[i, j] > 0 or (self.grids.frontier[i, j] and not self.lethal[i, j]))
+
+
+def build_costmap(
+    grids: GridMaps,
+    *,
+    half_width: float,
+    footprint_margin: float,
+    clearance_weight: int = 40,
+    clearance_decay: float = 0.3,
+    base_cost: int = 10,
+) -> Costmap:
+    """The planning grid of `grids` for a base of the given half width.
+
+    Args:
+        grids: the obstacle / navigable / frontier maps.
+        half_width: half the base's width (m); the base turns in place, so its centre keeps this far off.
+        footprint_margin: extra inflation (m), `NavigationConfig.footprint_margin`.
+        clearance_weight: the extra cost of a free cell at the inflation edge (see the module's formula).
+        clearance_decay: metres over which that extra cost falls by a factor e.
+        base_cost: cost of a free cell far from obstacles (>= 1; larger values give the decay finer steps).
+
+    Raises:
+        ValueError: the grid's plane is not the world's x-y plane, or a parameter is out of range.
+    """
+    if not np.allclose(np.abs(np.asarray(grids.up, np.float64)), [0.0, 0.0, 1.0]):
+        raise ValueError(f"navigation needs maps whose up axis is +z or -z, got up = {list(grids.up)}")
+    if half_width < 0 or footprint_margin < 0 or clearance_decay <= 0 or base_cost < 1 or clearance_weight < 0:
+        raise ValueError(
+            "build_costmap: expected half_width >= 0, footprint_margin >= 0, clearance_decay > 0, base_cost >= 1 "
+            f"and clearance_weight >= 0; got {half_width}, {footprint_margin}, {clearance_decay}, {base_cost}, "
+            f"{clearance_weight}"
+        )
+    radius = float(half_width + footprint_margin)
+    obstacle = np.asarray(grids.obstacle, bool)
+    if obstacle.any():
+        clearance = np.asarray(distance_transform_edt(~obstacle), np.float64) * grids.cell_size
+    else:
+        # distance_transform_edt has no zero to measure from; no obstacle means unbounded clearance.
+        clearance = np.full(obstacle.shape, math.inf)
+    lethal = obstacle | (clearance <= radius)
+    free = np.asarray(grids.navigable, bool) & ~lethal
+    extra = np.rint(clearance_weight * np.exp(-(np.minimum(clearance, 1e6) - radius) / clearance_decay))
+    cost = np.where(free, base_cost + extra, 0).astype(np.int32)
+    return Costmap(grids, cost, lethal, clearance, radius, int(base_cost))
+
+
+__all__ = ["CARDINAL_COST", "DIAGONAL_COST", "Costmap", "build_costmap"]

@@ -1,0 +1,123 @@
+"""The docking point (DREAM Sec. III-B, Eq. docking_goals): where the base stops to manipulate an object.
+
+Candidates are the traversable cells (navigable, outside the inflated obstacles, so never inside furniture)
+within d_m of the object's (x, y) whose straight corridor to the object is free in the obstacle map
+(`local_free`). The object itself and the furniture it stands on are obstacle cells next to it, so obstacle
+cells within `object_radius` of the object are not counted. Among the feasible candidates the one with the
+lowest path cost from the base wins, read from one Dijkstra search from the base (not one A* per candidate);
+the clearance cost makes that also the candidate with the most room around it for a similar distance. The
+docking pose faces the object (yaw = atan2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from drivers.interfaces import Pose2D
+from skills.config import NavigationConfig
+from skills.navigation.astar import UNREACHED, PlannedPath, UnreachableError, search_from
+from skills.navigation.costmap import Costmap
+
+
+@dataclass(frozen=True)
+class DockingPlan:
+    """A docking pose and the path there.
+
+    Attributes:
+        pose: the base pose at the docking cell's centre, facing the object.
+        path: the path from the base (its last waypoint is the docking cell's centre).
+        candidates: how many cells satisfied Eq. (docking_goals) (within d_m, corridor free).
+    """
+
+    pose: Pose2D
+    path: PlannedPath
+    candidates: int
+
+
+def local_free(costmap: Costmap, cells: np.ndarray, target_xy: tuple[float, float], object_radius: float) -> np.ndarray:
+    """localFree(g, o) of (n, 2) candidate cells: no obstacle cell on the segment from g's centre to o.
+
+    The segment is sampled every half cell, so no cell it crosses is skipped; samples within `object_radius` of
+    the object are not checked (they are the object and its support).
+
+    Args:
+        costmap: the planning grid (its obstacle map is checked, not the inflation).
+        cells: (n, 2) candidate cells.
+        target_xy: the object's (x, y).
+        object_radius: metres around the object whose obstacle cells are the object's own.
+    """
+    cells = np.asarray(cells, np.int64).reshape(-1, 2)
+    if not len(cells):
+        return np.zeros(0, bool)
+    grids = costmap.grids
+    start = costmap.world_of(cells)
+    target = np.asarray(target_xy, np.float64)
+    length = np.linalg.norm(target - start, axis=1)
+    n = max(int(np.ceil(length.max() / (0.5 * grids.cell_size))) + 1, 2)
+    t = np.linspace(0.0, 1.0, n)
+    pts = start[:, None, :] + t[None, :, None] * (target - start)[:, None, :]  # (n_cand, n, 2)
+    near_object = np.linalg.norm(pts - target, axis=2) <= object_radius
+    xyz = np.concatenate([pts, np.full((*pts.shape[:2], 1), grids.floor_height)], axis=2).reshape(-1, 3)
+    ij = grids.to_cell(xyz)
+    inside = (ij[:, 0] >= 0) & (ij[:, 0] < costmap.shape[0]) & (ij[:, 1] >= 0) & (ij[:, 1] < costmap.shape[1])
+    hit = np.zeros(len(ij), bool)
+    hit[inside] = grids.obstacle[ij[inside, 0], ij[inside, 1]]
+    blocked = hit.reshape(pts.shape[:2]) & ~near_object
+    return ~blocked.any(axis=1)
+
+
+def plan_docking(
+    costmap: Costmap,
+    base_xy: tuple[float, float],
+    target_xy: tuple[float, float],
+    config: NavigationConfig,
+    object_radius: float = 0.15,
+) -> DockingPlan:
+    """The docking pose for an object and the path to it.
+
+    Args:
+        costmap: the planning grid.
+        base_xy: the base's (x, y).
+        target_xy: the object's (x, y) (o_t).
+        config: `docking_distance` (d_m).
+        object_radius: metres around the object whose obstacle cells are its own (see `local_free`).
+
+    Raises:
+        UnreachableError: no_docking_candidate (no free cell within d_m), no_free_corridor (every candidate's
+            corridor is blocked), no_path (no feasible candidate is reachable), or the base's own reasons.
+    """
+    centres_i, centres_j = np.nonzero(costmap.traversable)
+    cells = np.stack([centres_i, centres_j], axis=1)
+    centres = costmap.world_of(cells) if len(cells) else np.zeros((0, 2))
+    within = np.linalg.norm(centres - np.asarray(target_xy), axis=1) <= config.docking_distance
+    cells = cells[within]
+    if not len(cells):
+        raise UnreachableError(
+            "no_docking_candidate",
+            f"no free cell within d_m = {config.docking_distance:.2f} m of the object at {target_xy}",
+        )
+    cells = cells[local_free(costmap, cells, target_xy, object_radius)]
+    if not len(cells):
+        raise UnreachableError(
+            "no_free_corridor",
+            f"every free cell within {config.docking_distance:.2f} m of the object at {target_xy} has an "
+            "obstacle between it and the object",
+        )
+    tree = search_from(costmap, base_xy)
+    dist = tree.distance[cells[:, 0], cells[:, 1]].astype(np.int64)
+    if int(dist.min()) >= UNREACHED:
+        raise UnreachableError(
+            "no_path", f"none of the {len(cells)} docking candidates near {target_xy} is reachable from {base_xy}"
+        )
+    best = cells[int(np.argmin(dist))]
+    cell = (int(best[0]), int(best[1]))
+    path = tree.path_to(cell)
+    x, y = (float(v) for v in costmap.world_of(best)[0])
+    pose = Pose2D(x, y, math.atan2(target_xy[1] - y, target_xy[0] - x))
+    return DockingPlan(pose, path, len(cells))
+
+
+__all__ = ["DockingPlan", "local_free", "plan_docking"]

@@ -1,0 +1,279 @@
+"""Grid planning for the navigation skills: costmap, A*, docking points, frontier goals, receding horizon.
+
+Every map here is a small synthetic `GridMaps` (0.1 m cells, cell [i, j] centred at x = (i + 0.5) / 10,
+y = (j + 0.5) / 10), so each test states its scene in a few lines and runs in milliseconds.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import time
+
+import numpy as np
+import pytest
+
+from memory.maps2d import GridMaps, plane_axes
+from skills.config import NavigationConfig
+from skills.navigation import (
+    UnreachableError,
+    build_costmap,
+    explore_goals,
+    path_length,
+    plan_docking,
+    plan_path,
+    truncate_path,
+)
+from skills.navigation.costmap import Costmap
+from skills.navigation.docking import local_free
+
+CELL = 0.1
+HALF_WIDTH = 0.25  # the Ranger Mini's 0.50 m width; with the 0.05 m margin r = 0.30 m
+
+
+def make_grids(obstacle: np.ndarray, unknown: np.ndarray | None = None) -> GridMaps:
+    """A GridMaps whose known non-obstacle cells are navigable and whose frontier borders them."""
+    obstacle = np.asarray(obstacle, bool)
+    unknown = np.zeros_like(obstacle) if unknown is None else np.asarray(unknown, bool) & ~obstacle
+    navigable = ~obstacle & ~unknown
+    near = np.zeros_like(navigable)
+    near[1:, :] |= navigable[:-1, :]
+    near[:-1, :] |= navigable[1:, :]
+    near[:, 1:] |= navigable[:, :-1]
+    near[:, :-1] |= navigable[:, 1:]
+    up = np.array([0.0, 0.0, 1.0])
+    return GridMaps(
+        origin=np.zeros(2),
+        cell_size=CELL,
+        axes=plane_axes(up),
+        up=up,
+        floor_height=0.0,
+        obstacle=obstacle,
+        navigable=navigable,
+        frontier=unknown & near,
+        unknown=unknown,
+        max_height=np.where(obstacle, 0.8, np.where(unknown, np.nan, 0.0)),
+    )
+
+
+def costmap_of(obstacle: np.ndarray, unknown: np.ndarray | None = None, **kwargs: float) -> Costmap:
+    return build_costmap(make_grids(obstacle, unknown), half_width=HALF_WIDTH, footprint_margin=0.05, **kwargs)  # type: ignore[arg-type]
+
+
+def clearance_along(costmap: Costmap, points: np.ndarray) -> float:
+    """The smallest distance (m) from any of the (n, 2) points to an obstacle cell's centre."""
+    obstacles = costmap.world_of(np.argwhere(costmap.grids.obstacle))
+    return float(np.min(np.linalg.norm(points[:, None, :] - obstacles[None, :, :], axis=2)))
+
+
+def segment(a: tuple[float, float], b: tuple[float, float], n: int = 200) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    return np.asarray(a) + t * (np.asarray(b) - np.asarray(a))
+
+
+def test_the_path_goes_around_a_wall_through_its_gap() -> None:
+    obstacle = np.zeros((40, 40), bool)
+    obstacle[20, :30] = True  # a wall along y at x = 2.05, open for y > 3.0
+    costmap = costmap_of(obstacle)
+    path = plan_path(costmap, (0.5, 0.5), (3.5, 0.5))
+
+    assert np.allclose(path.waypoints[-1], (3.5, 0.5))
+    assert all(costmap.traversable[i, j] for i, j in path.cells)
+    crossing = path.cells[path.cells[:, 0] == 20]
+    assert len(crossing) and crossing[:, 1].min() >= 30 + 3  # through the gap, a radius off the wall's end
+    assert path_length(path.waypoints, (0.5, 0.5)) > 2 * 2.5  # up to the gap and back down
+    steps = np.abs(np.diff(path.cells, axis=0))
+    assert steps.max() == 1  # 8-connected, no jumps
+
+
+def test_the_path_keeps_clear_of_a_pillar_when_the_room_allows_it() -> None:
+    obstacle = np.zeros((60, 60), bool)
+    obstacle[[0, -1], :] = obstacle[:, [0, -1]] = True  # the room's walls
+    obstacle[28:33, 20:25] = True  # a 0.5 m pillar whose top edge is 0.5 m below the straight line
+    start, goal = (1.0, 3.0), (5.0, 3.0)
+    costmap = costmap_of(obstacle)
+    assert costmap.traversable[costmap.cell_of((3.05, 3.0))]  # the shortcut is open: this is about clearance
+    path = plan_path(costmap, start, goal)
+    straight = clearance_along(costmap, segment(start, goal))
+    planned = clearance_along(costmap, np.vstack([np.asarray(start), path.waypoints]))
+    assert planned >= straight + CELL
+
+    flat = costmap_of(obstacle, clearance_weight=0)  # without the clearance cost the shortcut is cheapest
+    assert clearance_along(flat, plan_path(flat, start, goal).waypoints) < planned
+
+
+def test_a_corridor_narrower_than_the_base_is_unreachable_and_says_why() -> None:
+    obstacle = np.zeros((40, 40), bool)
+    obstacle[20, :] = True
+    obstacle[20, 18:22] = False  # a 0.4 m gap: the 0.6 m wide inflated base does not fit
+    costmap = costmap_of(obstacle)
+    with pytest.raises(UnreachableError) as err:
+        plan_path(costmap, (0.5, 2.0), (3.5, 2.0))
+    assert err.value.reason == "no_path"
+    assert "no collision-free path" in str(err.value)
+
+    with pytest.raises(UnreachableError) as err:
+        plan_path(costmap, (0.5, 2.0), (2.05, 0.5))
+    assert err.value.reason == "goal_in_obstacle"
+    with pytest.raises(UnreachableError) as err:
+        plan_path(costmap, (9.0, 2.0), (0.5, 0.5))
+    assert err.value.reason == "start_outside_map"
+
+
+def test_a_start_inside_the_inflation_escapes_to_the_nearest_free_cell_first() -> None:
+    obstacle = np.zeros((40, 40), bool)
+    obstacle[:, 20] = True  # a sideboard along x at y = 2.05
+    costmap = costmap_of(obstacle)
+    start = (1.05, 1.85)  # 0.2 m from it: inside r = 0.3 m
+    assert costmap.lethal[costmap.cell_of(start)]
+    path = plan_path(costmap, start, (3.0, 0.5))
+
+    first_free = next(k for k, (i, j) in enumerate(path.cells) if costmap.traversable[i, j])
+    assert first_free == 1  # one cell away from the sideboard, not across the room
+    assert all(costmap.traversable[i, j] for i, j in path.cells[first_free:])
+    assert np.allclose(path.waypoints[-1], (3.0, 0.5))
+
+    with pytest.raises(UnreachableError) as err:
+        plan_path(costmap, (1.05, 2.05), (3.0, 0.5))
+    assert err.value.reason == "start_in_obstacle"
+
+
+def docking_scene() -> tuple[Costmap, tuple[float, float], tuple[float, float]]:
+    """A table with a cup at its south-west corner, and a wall south of the table between it and the base."""
+    obstacle = np.zeros((60, 60), bool)
+    obstacle[28:33, 28:33] = True  # the table, 0.5 m square, x and y in [2.8, 3.3]
+    obstacle[20:41, 24] = True  # a thin wall at y = 2.45 from x = 2.0 to 4.1
+    return costmap_of(obstacle), (3.0, 1.0), (2.85, 2.85)
+
+
+def test_a_docking_point_is_within_reach_in_the_open_facing_the_object_and_never_behind_the_wall() -> None:
+    costmap, base, cup = docking_scene()
+    config = NavigationConfig()
+    plan = plan_docking(costmap, base, cup, config)
+    pose = plan.pose
+    cell = costmap.cell_of((pose.x, pose.y))
+
+    assert costmap.traversable[cell]  # not inside the table nor within r of it
+    assert math.dist((pose.x, pose.y), cup) <= config.docking_distance
+    assert pose.theta == pytest.approx(math.atan2(cup[1] - pose.y, cup[0] - pose.x))
+    obstacle_cells = np.argwhere(costmap.grids.obstacle)
+    wall_cells = costmap.world_of(obstacle_cells[obstacle_cells[:, 1] == 24])
+    corridor = segment((pose.x, pose.y), cup)
+    assert np.min(np.linalg.norm(corridor[:, None] - wall_cells[None], axis=2)) > CELL / 2  # not through the wall
+    assert np.allclose(plan.path.waypoints[-1], (pose.x, pose.y))
+
+    # Cells just south of the wall are within d_m, free and the nearest to the base, yet their corridor
+    # crosses the wall.
+    behind = np.asarray([costmap.cell_of((2.85, 2.05))])
+    assert math.dist(costmap.world_of(behind)[0], cup) <= config.docking_distance
+    assert costmap.traversable[tuple(behind[0])]
+    assert not local_free(costmap, behind, cup, 0.15)[0]
+
+
+def test_the_docking_point_is_the_cheapest_feasible_candidate_by_path_cost() -> None:
+    costmap, base, cup = docking_scene()
+    config = NavigationConfig()
+    plan = plan_docking(costmap, base, cup, config)
+    cells = np.argwhere(costmap.traversable)
+    cells = cells[np.linalg.norm(costmap.world_of(cells) - np.asarray(cup), axis=1) <= config.docking_distance]
+    cells = cells[local_free(costmap, cells, cup, 0.15)]
+    assert len(cells) == plan.candidates > 1
+    # One A* per candidate, the slow way the Dijkstra replaces; the chosen one must cost the least.
+    costs = [plan_path(costmap, base, tuple(costmap.world_of(c)[0])).cost for c in cells]
+    assert plan.path.cost == min(costs)
+
+
+def test_docking_with_every_corridor_blocked_is_unreachable() -> None:
+    obstacle = np.zeros((40, 40), bool)
+    obstacle[15:26, 15:26] = True  # a 1.1 m cabinet with the object in its middle: 0.55 m of it all round
+    costmap = costmap_of(obstacle)
+    with pytest.raises(UnreachableError) as err:
+        plan_docking(costmap, (0.5, 0.5), (2.05, 2.05), NavigationConfig())
+    assert err.value.reason == "no_free_corridor"
+
+
+def frontier_scene() -> tuple[np.ndarray, np.ndarray]:
+    """Known floor for x < 3 m (i < 30), unknown beyond; the frontier is the column i = 30."""
+    obstacle = np.zeros((60, 60), bool)
+    unknown = np.zeros((60, 60), bool)
+    unknown[30:, :] = True
+    return obstacle, unknown
+
+
+def test_frontier_goals_prefer_cells_at_least_d_e_away_and_rank_by_score() -> None:
+    obstacle, unknown = frontier_scene()
+    costmap = costmap_of(obstacle, unknown)
+    recency = np.where(unknown, np.nan, 0.1)
+    semantic = np.where(unknown, np.nan, 0.1)
+    semantic[27:30, 29:32] = 0.9  # promising, but right in front of the base
+    semantic[27:30, 50:53] = 0.6  # promising and far
+    base = (2.55, 3.05)
+    config = NavigationConfig()
+    goals = explore_goals(costmap, base, recency, semantic, config)
+
+    assert goals and all(g.far for g in goals)
+    assert all(math.dist(g.xy, base) >= config.min_goal_distance for g in goals)
+    assert all(costmap.grids.frontier[g.cell] for g in goals)
+    best = goals[0]
+    # Next to the far promising patch: its cells j = 50..52 reach 3 cells (score_radius 0.3 m) either side.
+    assert best.cell[0] == 30 and 47 <= best.cell[1] <= 55
+    assert [g.score for g in goals] == sorted((g.score for g in goals), reverse=True)
+
+
+def test_frontier_goals_fall_back_to_all_frontiers_when_none_is_d_e_away() -> None:
+    obstacle = np.zeros((50, 50), bool)
+    unknown = np.ones((50, 50), bool)
+    unknown[20:28, 20:28] = False  # the robot has seen only 0.8 m around itself
+    costmap = build_costmap(make_grids(obstacle, unknown), half_width=0.0, footprint_margin=0.0)
+    zeros = np.where(unknown, np.nan, 0.5)
+    goals = explore_goals(costmap, (2.4, 2.4), zeros, zeros, NavigationConfig())
+    assert len(goals) == int(costmap.grids.frontier.sum())  # every frontier, none dropped
+    assert not any(g.far for g in goals)
+
+
+def test_frontier_goals_leave_out_frontiers_the_base_cannot_reach() -> None:
+    obstacle, unknown = frontier_scene()
+    obstacle[:30, 30] = True  # a wall splits the known floor; the north half's frontier is out of reach
+    costmap = costmap_of(obstacle, unknown)
+    values = np.where(unknown, np.nan, 0.5)
+    goals = explore_goals(costmap, (1.0, 1.0), values, values, NavigationConfig())
+    assert goals and all(g.cell[1] < 30 for g in goals)
+
+    obstacle[:30, :] = False
+    obstacle[25, :] = True  # now a wall cuts the base off from the whole frontier
+    costmap = costmap_of(obstacle, unknown)
+    with pytest.raises(UnreachableError) as err:
+        explore_goals(costmap, (1.0, 1.0), values, values, NavigationConfig())
+    assert err.value.reason == "no_frontier"
+
+
+def test_the_horizon_truncates_far_from_the_target_and_not_within_d_m() -> None:
+    config = NavigationConfig()
+    waypoints = np.stack([np.arange(1, 31) * 0.1, np.zeros(30)], axis=1)
+    assert path_length(waypoints, (0.0, 0.0)) == pytest.approx(3.0)
+    far = truncate_path(waypoints, (0.0, 0.0), (3.0, 0.0), config)
+    assert len(far) == config.horizon_waypoints and np.array_equal(far, waypoints[:16])
+    assert len(truncate_path(waypoints, (0.0, 0.0), None, config)) == 16  # exploring: always truncated
+    near = truncate_path(waypoints, (2.3, 0.0), (3.0, 0.0), config)
+    assert len(near) == 30
+
+
+def test_astar_corner_to_corner_on_a_240_by_280_grid_is_fast() -> None:
+    obstacle = np.zeros((240, 280), bool)
+    obstacle[[0, -1], :] = obstacle[:, [0, -1]] = True
+    for k in range(1, 6):  # five walls with alternating gaps: the path must zig-zag the whole grid
+        i = 40 * k
+        if k % 2:
+            obstacle[i, :240] = True
+        else:
+            obstacle[i, 40:] = True
+    costmap = costmap_of(obstacle)
+    times = []
+    for _ in range(10):
+        t0 = time.perf_counter()
+        path = plan_path(costmap, (0.8, 0.8), (23.0, 27.0))
+        times.append(time.perf_counter() - t0)
+    median = statistics.median(times)
+    print(f"A* 240x280 corner to corner: median {median * 1e3:.1f} ms over 10 runs, {len(path.cells)} cells")
+    assert path_length(path.waypoints) > 5 * 20.0  # it did zig-zag
+    assert median < 0.2
