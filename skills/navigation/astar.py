@@ -96,6 +96,10 @@ UNREACHED = int(np.iinfo(np.int32).max)
 def escape_cells(costmap: Costmap, start: tuple[int, int], escape_limit: float) -> np.ndarray:
     """Cells from `start` to the nearest traversable cell, crossing only non-obstacle cells.
 
+    Unknown cells may be crossed here: the floor under and right next to the base is often unseen by its
+    cameras, and the base stands there already. tcod itself only leaves a closed root through an open
+    neighbour, so a base two or more cells deep in the inflation needs this escape to move at all.
+
     Args:
         costmap: the planning grid.
         start: the base's cell, inside the grid and not an obstacle cell.

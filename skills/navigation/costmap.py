@@ -122,7 +122,8 @@ def build_costmap(
     else:
         # distance_transform_edt has no zero to measure from; no obstacle means unbounded clearance.
         clearance = np.full(obstacle.shape, math.inf)
-    lethal = obstacle | (clearance <= radius)
+    # The tolerance keeps a cell exactly r away lethal despite rounding (3 * 0.1 m is 0.30000000000000004).
+    lethal = obstacle | (clearance <= radius + 1e-9)
     free = np.asarray(grids.navigable, bool) & ~lethal
     extra = np.rint(clearance_weight * np.exp(-(np.minimum(clearance, 1e6) - radius) / clearance_decay))
     cost = np.where(free, base_cost + extra, 0).astype(np.int32)

@@ -56,8 +56,9 @@ def make_grids(obstacle: np.ndarray, unknown: np.ndarray | None = None) -> GridM
     )
 
 
-def costmap_of(obstacle: np.ndarray, unknown: np.ndarray | None = None, **kwargs: float) -> Costmap:
-    return build_costmap(make_grids(obstacle, unknown), half_width=HALF_WIDTH, footprint_margin=0.05, **kwargs)  # type: ignore[arg-type]
+def costmap_of(obstacle: np.ndarray, unknown: np.ndarray | None = None, clearance_weight: int = 40) -> Costmap:
+    grids = make_grids(obstacle, unknown)
+    return build_costmap(grids, half_width=HALF_WIDTH, footprint_margin=0.05, clearance_weight=clearance_weight)
 
 
 def clearance_along(costmap: Costmap, points: np.ndarray) -> float:
@@ -124,12 +125,12 @@ def test_a_start_inside_the_inflation_escapes_to_the_nearest_free_cell_first() -
     obstacle = np.zeros((40, 40), bool)
     obstacle[:, 20] = True  # a sideboard along x at y = 2.05
     costmap = costmap_of(obstacle)
-    start = (1.05, 1.85)  # 0.2 m from it: inside r = 0.3 m
-    assert costmap.lethal[costmap.cell_of(start)]
+    start = (1.05, 1.95)  # 0.1 m from it: three cells deep in r = 0.3 m, every neighbour closed as well
+    assert costmap.lethal[costmap.cell_of(start)] and costmap.lethal[costmap.cell_of((1.05, 1.75))]
     path = plan_path(costmap, start, (3.0, 0.5))
 
     first_free = next(k for k, (i, j) in enumerate(path.cells) if costmap.traversable[i, j])
-    assert first_free == 1  # one cell away from the sideboard, not across the room
+    assert first_free == 3  # straight away from the sideboard to the first free cell, not across the room
     assert all(costmap.traversable[i, j] for i, j in path.cells[first_free:])
     assert np.allclose(path.waypoints[-1], (3.0, 0.5))
 
@@ -185,7 +186,7 @@ def test_the_docking_point_is_the_cheapest_feasible_candidate_by_path_cost() -> 
 
 def test_docking_with_every_corridor_blocked_is_unreachable() -> None:
     obstacle = np.zeros((40, 40), bool)
-    obstacle[15:26, 15:26] = True  # a 1.1 m cabinet with the object in its middle: 0.55 m of it all round
+    obstacle[16:25, 16:25] = True  # a 0.9 m cabinet with the object in its middle: 0.45 m of it all round
     costmap = costmap_of(obstacle)
     with pytest.raises(UnreachableError) as err:
         plan_docking(costmap, (0.5, 0.5), (2.05, 2.05), NavigationConfig())
