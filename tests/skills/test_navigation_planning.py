@@ -220,6 +220,14 @@ def test_frontier_goals_prefer_cells_at_least_d_e_away_and_rank_by_score() -> No
     assert best.cell[0] == 30 and 47 <= best.cell[1] <= 55
     assert [g.score for g in goals] == sorted((g.score for g in goals), reverse=True)
 
+    # The chosen frontier (unknown, so closed to paths) is still a valid A* goal; a deeper unknown cell is not.
+    path = plan_path(costmap, base, best.xy)
+    assert tuple(path.cells[-1]) == best.cell
+    assert all(costmap.traversable[i, j] for i, j in path.cells[:-1])
+    with pytest.raises(UnreachableError) as err:
+        plan_path(costmap, base, (4.55, 3.05))
+    assert err.value.reason == "goal_unknown"
+
 
 def test_frontier_goals_fall_back_to_all_frontiers_when_none_is_d_e_away() -> None:
     obstacle = np.zeros((50, 50), bool)
