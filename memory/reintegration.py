@@ -176,19 +176,8 @@ class Reintegrator:
 
     def _put_back(self, ready: Prepared) -> None:
         """Step 3 for one target: its removal at the new pose, then its merge (see the module docstring)."""
-        cfg = self.config
         obs, pose, frame, depth = ready
-        removed = self.voxels.removal_slots(
-            depth,
-            obs.strided_intrinsics(),
-            pose,
-            cfg.max_depth,
-            cfg.removal_epsilon,
-            frame.keys,
-            older_than=obs.timestamp,
-        )
-        self.removals.record(obs.obs_id, obs.timestamp, self.voxels.keys(removed))
-        self.voxels.remove_slots(removed)
+        self._remove_seen_empty(obs, depth, pose, keep=frame.keys)
         self.voxels.merge(frame, obs.obs_id, obs.is_keyframe, obs.timestamp)
         self.observations.set_pose(obs.obs_id, pose)
 
@@ -208,17 +197,36 @@ class Reintegrator:
         if slots.size == 0:
             return
         depth = obs.decode_depth_strided()
-        if depth is None:
-            return
+        if depth is not None:
+            self._remove_seen_empty(obs, depth, obs.pose, candidates=slots)
+
+    def _remove_seen_empty(
+        self,
+        obs: Observation,
+        depth: np.ndarray,
+        pose: np.ndarray,
+        keep: np.ndarray | None = None,
+        candidates: np.ndarray | None = None,
+    ) -> None:
+        """Eq. (1)-(2) for a stored observation at `pose`, against older evidence only, and its removal recorded.
+
+        Args:
+            obs: the observation (its time bounds what it may remove; its id names the record).
+            depth: its stored strided depth.
+            pose: the pose to project with (the corrected one for a rebuilt observation).
+            keep: voxel keys the observation itself re-observes (never removed).
+            candidates: only these slots are considered (a witness re-checks what the rebuild touched).
+        """
         cfg = self.config
         removed = self.voxels.removal_slots(
             depth,
             obs.strided_intrinsics(),
-            obs.pose,
+            pose,
             cfg.max_depth,
             cfg.removal_epsilon,
+            spare_keys=keep,
             older_than=obs.timestamp,
-            candidates=slots,
+            candidates=candidates,
         )
         self.removals.record(obs.obs_id, obs.timestamp, self.voxels.keys(removed))
         self.voxels.remove_slots(removed)
