@@ -1,4 +1,4 @@
-"""A deadline in tree time: what Delay and Timeout arm where BehaviorTree.CPP starts a ``TimerQueue`` timer.
+"""A deadline in tree time: what Delay, Timeout and Sleep arm where BehaviorTree.CPP starts a ``TimerQueue`` timer.
 
 BehaviorTree.CPP fires a timer thread between ticks; dream-bt checks the deadline against the tree's clock
 when the node is ticked (see docs/btcpp-semantics.md, section 6). Both nodes compare the same way, so a
@@ -29,6 +29,11 @@ class Deadline:
     def armed(self) -> bool:
         """Whether it has been started and not cancelled since."""
         return self.started_at is not None
+
+    @property
+    def ends_at(self) -> float | None:
+        """When it passes (seconds of tree time), or ``None`` while it is not armed."""
+        return None if self.started_at is None else self.started_at + self.duration_ms / 1000.0
 
     def arm(self, now: float, duration_ms: int) -> None:
         """Start it at ``now`` (seconds) for ``duration_ms`` milliseconds."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import BTAction, Status
+from dream_bt.nodes.deadline import Deadline
 
 
 class Sleep(BTAction):
@@ -19,16 +20,20 @@ class Sleep(BTAction):
 
     def __init__(self, name: str) -> None:
         super().__init__(name=name)
-        self.wake_at: float | None = None
+        self.deadline = Deadline()  # the same tree-time comparison as Delay and Timeout
 
     def initialise(self) -> None:
         """Start the wait (a zero wait succeeds in the same tick)."""
         msec = int(self.read("msec"))
-        self.wake_at = self.clock.now() + msec / 1000.0 if msec > 0 else None
+        if msec > 0:
+            self.deadline.arm(self.clock.now(), msec)
+        else:
+            self.deadline.cancel()
 
     def update(self) -> Status:
         """SUCCESS once the wake-up time has come."""
-        if self.wake_at is None or self.clock.now() >= self.wake_at - 1e-9:
+        wake_at = self.deadline.ends_at
+        if wake_at is None or self.deadline.passed(self.clock.now()):
             return Status.SUCCESS
-        self.feedback_message = f"sleeping until t={self.wake_at:.3f} s"
+        self.feedback_message = f"sleeping until t={wake_at:.3f} s"
         return Status.RUNNING
