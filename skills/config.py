@@ -21,6 +21,19 @@ class NavigationConfig:
         stale_distance: a new detection this far from the cached target replaces it (m).
         recency_weight: weight of the recency map V_T in the exploration score (V_S gets 1 - this).
         footprint_margin: obstacle inflation beyond the base's half width (m).
+        clearance_weight: extra A* cost of a free cell at the inflation's edge (`skills.navigation.costmap`).
+        clearance_decay: metres over which that extra cost falls by a factor e.
+        object_radius: obstacle cells this close to a target are the target and its support (docking corridor).
+        score_radius: a frontier cell takes the best exploration score within this distance (m).
+        cruise_speed: base speed on open floor (m/s); it slows near obstacles and at the goal.
+        look_pitch: the wrist camera's pitch below the horizon while looking around (deg): table tops and beyond.
+        look_speed: turn rate of that sweep (rad/s): at SLAM's 5 Hz, frames 6° apart.
+        floor_pitch: the camera's pitch for the quick first sweep that sees the floor around the base (deg).
+        floor_speed: turn rate of the floor sweep (rad/s).
+        drive_pitch: the camera's pitch while driving (deg): the floor ahead and the table tops.
+        blind_radius: the wrist camera does not see the floor this close to the base (m): no frontier there, and
+            a plan may cross those unknown cells to leave the base's position.
+        arrival_distance: Navigate succeeds within this distance of the target (m, the paper's 1 m).
     """
 
     min_goal_distance: float = 0.85
@@ -30,6 +43,18 @@ class NavigationConfig:
     stale_distance: float = 0.5
     recency_weight: float = 0.5
     footprint_margin: float = 0.05
+    clearance_weight: int = 40
+    clearance_decay: float = 0.3
+    object_radius: float = 0.15
+    score_radius: float = 0.3
+    cruise_speed: float = 0.5
+    look_pitch: float = 15.0
+    look_speed: float = 0.5
+    floor_pitch: float = 40.0
+    floor_speed: float = 1.0
+    drive_pitch: float = 30.0
+    blind_radius: float = 1.0
+    arrival_distance: float = 1.0
 
 
 @dataclass(frozen=True)

@@ -1,19 +1,22 @@
 """The skill leaves of dream-bt's task trees, registered with their typed ports.
 
-Their ports are declared here, in one place, so that trees validate, render and appear in the Groot2
-palette (``dream-bt nodes --format xml``). Their behaviour arrives with the navigation and manipulation
-skills (ROADMAP.md); until then they are declared but not runnable, and ``dream-bt run`` says so, while
+The implemented leaves declare their ports on their classes (`skills.leaves`, one node per file); the leaves
+whose behaviour is still to come are declared here by their models only, so that trees validate, render and
+appear in the Groot2 palette (``dream-bt nodes --format xml``), ``dream-bt run`` says why they cannot run, and
 ``dream-bt tick --mock`` can play them back as scripted leaves.
 
-Every leaf follows one contract: it starts its work in ``initialise()``, polls it in ``update()`` (never
-blocking a tick) and cancels it in ``terminate(INVALID)``, stopping the robot.
+Every leaf follows one contract (`dream_bt.nodes.action_node.ActionNode`): it starts its work in its first tick,
+polls it in later ticks (never blocking a tick) and stops it whenever it stops, halted or not.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from dream_bt.nodes.base import BTNode
 from dream_bt.treemodel import NodeModel, PortModel
+from skills.leaves.localize import Localize
+from skills.leaves.look_around import LookAround
 
 if TYPE_CHECKING:
     from dream_bt.registry import NodeRegistry
@@ -31,20 +34,11 @@ def _target(direction: str, description: str) -> PortModel:
     return PortModel("target", direction, "Target", None, description, required=direction != "output")
 
 
+#: The implemented skill leaves.
+LEAF_CLASSES: tuple[type[BTNode], ...] = (Localize, LookAround)
+
+#: The skill leaves still to come: their models, and why they cannot run yet.
 SKILL_MODELS: tuple[tuple[NodeModel, str], ...] = (
-    (
-        NodeModel(
-            "Localize",
-            "Action",
-            {
-                "query": _query(),
-                "target": _target("output", "the verified 3D target: position, image id, scores, caption"),
-            },
-            "Hybrid localization on the memory: retrieve the best voxel, detect in its latest image, verify "
-            "with the multimodal LLM. FAILURE means 'object not found'.",
-        ),
-        _LOCALIZER,
-    ),
     (
         NodeModel(
             "Explore",
@@ -100,15 +94,6 @@ SKILL_MODELS: tuple[tuple[NodeModel, str], ...] = (
     ),
     (
         NodeModel(
-            "LookAround",
-            "Action",
-            {"query": _query(), "target": _target("output", "the target if the sweep found it")},
-            "Sweep the wrist camera around the base and integrate what it sees.",
-        ),
-        _NAVIGATION,
-    ),
-    (
-        NodeModel(
             "Pickup",
             "Action",
             {
@@ -137,6 +122,8 @@ SKILL_MODELS: tuple[tuple[NodeModel, str], ...] = (
 
 
 def register_nodes(registry: NodeRegistry) -> None:
-    """Entry point of the ``dream_bt.nodes`` group: declare every skill leaf."""
+    """Entry point of the ``dream_bt.nodes`` group: register every skill leaf (or declare it, until it is built)."""
+    for cls in LEAF_CLASSES:
+        registry.register(cls, origin="skills")
     for model, unavailable in SKILL_MODELS:
         registry.declare(model, origin="skills", unavailable=unavailable)

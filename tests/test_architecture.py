@@ -1,7 +1,7 @@
 """The import rules of the rooms (docs/DEVELOPING.md, "Rooms"), checked on the source with ``ast``.
 
-* The engine (``dream_bt`` outside ``dream_bt.app``: formats, nodes, builder, runner, display) imports nothing
-  of ``skills``, ``memory``, ``drivers`` or ``dream_bt.app``.
+* The engine (``dream_bt`` outside its composition roots ``dream_bt.app`` and ``dream_bt.testing.sim``:
+  formats, nodes, builder, runner, display) imports nothing of ``skills``, ``memory``, ``drivers`` or the roots.
 * ``memory`` and ``drivers`` import nothing of ``skills``, and of ``dream_bt`` only the user-file reader
   (``dream_bt.userfile``, a leaf module); they do not import each other.
 * ``skills`` imports only the engine's leaf-author API of ``dream_bt``.
@@ -25,7 +25,8 @@ ROOMS = ("dream_bt", "skills", "memory", "drivers")
 #: What a skill leaf may use of the engine: the leaf base classes, the tree model (ports), the registry it
 #: registers with, the errors it raises, the clock it reads, and the user-file reader.
 LEAF_AUTHOR_API = frozenset(
-    {"dream_bt.nodes.base", "dream_bt.treemodel", "dream_bt.registry", "dream_bt.errors", "dream_bt.clock"}
+    {"dream_bt.nodes.base", "dream_bt.nodes.action_node", "dream_bt.treemodel", "dream_bt.registry"}
+    | {"dream_bt.errors", "dream_bt.clock"}
     | {"dream_bt.userfile"}
 )
 USER_FILE_MODULE = "dream_bt.userfile"
@@ -115,8 +116,13 @@ def all_imports() -> tuple[Import, ...]:
     return tuple(found)
 
 
+#: Modules of ``dream_bt`` that compose every room, as the application does: the CLI and its configuration
+#: (``dream_bt.app``), and the simulator session of the skill-test kit (``dream_bt.testing.sim``).
+COMPOSITION_ROOTS = ("dream_bt.app", "dream_bt.testing.sim")
+
+
 def room(module: str) -> str:
-    if module == "dream_bt.app" or module.startswith("dream_bt.app."):
+    if any(module == root or module.startswith(root + ".") for root in COMPOSITION_ROOTS):
         return "app"
     return module.split(".")[0]
 

@@ -314,6 +314,44 @@ class HybridLocalizer:
             query, f"no candidate was {stage} in {len(trace.trials)} retrieved image(s)", trace.images_tried, trace
         )
 
+    def localize_in_images(self, query: str, image_ids: list[int]) -> LocalizationResult | NotFound:
+        """Detect and verify `query` in the given stored images only, newest first, without retrieval.
+
+        This is the focused verification of a cached target (DREAM Sec. III-B): near the target the robot looks
+        at it, and the images it just took answer whether the object is still there. The result's
+        `retrieval_score` is 0 (no voxel brought the image).
+
+        Returns:
+            the first verified candidate, or `NotFound` ("no stored image" when none of the ids is kept).
+        """
+        query = query.strip()
+        trace = LocalizationTrace(query)
+        for image_id in image_ids:
+            view = self.image_view(image_id)
+            if view is None:
+                continue
+            trial = ImageTrial(image_id, 0.0, np.zeros(3))
+            trace.trials.append(trial)
+            found = self._try_image(view, trial, trace, query)
+            if found is not None:
+                cand, caption = found
+                assert cand.position is not None
+                return LocalizationResult(
+                    query,
+                    cand.position,
+                    image_id,
+                    cand.detection.box,
+                    0.0,
+                    cand.detection.score,
+                    caption,
+                    trace.images_tried,
+                    trace,
+                )
+        if not trace.trials:
+            return NotFound(query, f"none of the images {image_ids} is stored with its colour", [], trace)
+        stage = "verified" if self.verifying else "detected"
+        return NotFound(query, f"not {stage} in the {len(trace.trials)} latest image(s)", trace.images_tried, trace)
+
     def _try_image(
         self, view: ImageView, trial: ImageTrial, trace: LocalizationTrace, query: str
     ) -> tuple[Candidate, str] | None:

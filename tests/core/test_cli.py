@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -140,7 +141,10 @@ def test_a_script_error_in_tick_exits_2_with_the_message(tmp_path: Path) -> None
 def test_run_without_skills_says_what_is_missing(tmp_path: Path) -> None:
     result = run_cli("run", "put the orange into the green bowl", "--run-dir", str(tmp_path / "r"))
     assert result.returncode == 1
-    assert "skill leaves (Explore, Localize, Navigate, Pickup, Place, Reacquire)" in result.stderr
+    # The leaves still to come are named, and only those (Localize and LookAround run).
+    missing = re.search(r"skill leaves \(([^)]*)\)", result.stderr)
+    assert missing is not None and "Pickup" in missing.group(1).split(", ")
+    assert "Localize" not in missing.group(1)
     assert "README: Status" in result.stderr and "Traceback" not in result.stderr
 
 
@@ -190,7 +194,8 @@ def test_room_commands_are_listed() -> None:
 def test_tick_without_mocks_on_unimplemented_leaves_says_to_script_them(repo_root: Path) -> None:
     result = run_cli("tick", str(repo_root / "trees/pick_and_place.xml"))
     assert result.returncode == 1  # cannot run here: the same status as `dream-bt run` (ExitStatus.FAILURE)
-    assert "have no behaviour here (Explore, Localize, Navigate, Pickup, Place, Reacquire)" in result.stderr
+    missing = re.search(r"have no behaviour here \(([^)]*)\)", result.stderr)
+    assert missing is not None and "Pickup" in missing.group(1).split(", ")
     assert "--mock RULES" in result.stderr and "Traceback" not in result.stderr
 
 

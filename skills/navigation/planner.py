@@ -1,0 +1,157 @@
+"""The navigation skills' view of the memory: the planning grid of this moment and the clearance around a point.
+
+Navigate, Explore and Reacquire all plan on the same grid: the memory's obstacle / navigable / frontier maps
+(`SpatialMemory.grid_maps`, at `plan_cell_size`), inflated by the base's half width plus the footprint margin,
+with the clearance cost (`skills.navigation.costmap`). The grid is rebuilt only when the memory changed (the
+memory caches its 2D maps until its voxels change) or the base moved, so a leaf may ask for it every tick.
+
+The wrist camera does not see the floor right around the base, so those cells stay unknown in the memory's maps;
+but the base stood there. Cells within the base's half width of a place the base has stood (the base pose now,
+and the base position behind each stored observation's camera pose) are free unless an obstacle was seen there:
+the robot's own trail, from SLAM's poses. The ring beyond, out to `blind_radius`, where the camera cannot see the
+floor from the base, holds no frontier (the robot would explore its own blind spot), and around the base's pose
+now its unknown cells are free too, so that a plan can leave the base's position: obstacles there were seen from
+farther away before (the memory keeps them), and a new one stops the base on contact.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from drivers.interfaces import Pose2D
+from drivers.robot.model import FOOTPRINT_M
+from memory.maps2d import GridMaps
+from skills.config import NavigationConfig
+from skills.navigation.costmap import Costmap, build_costmap
+
+PLAN_CELL_SIZE = 0.05
+"""Metres per planning cell: the voxel size, so that 0.62 m passages keep free cells for the base's centre."""
+
+CAMERA_AHEAD_M = 0.3
+"""How far ahead of the base's centre the wrist camera is in its viewing poses (0.21 to 0.34 m in the model)."""
+
+
+def trail_points(memory: Any, base: Pose2D | None) -> np.ndarray:
+    """(n, 2) places the base has stood: now, and behind the camera of every stored observation."""
+    points = [] if base is None else [(base.x, base.y)]
+    for obs in memory.observations:
+        pose = np.asarray(obs.optimised_pose, np.float64)
+        forward = pose[:2, 2]  # the optical axis on the floor plan
+        norm = float(np.hypot(*forward))
+        if norm < 1e-6:
+            continue
+        cam = pose[:2, 3]
+        points.append(tuple(cam - CAMERA_AHEAD_M * forward / norm))
+    return np.asarray(points, np.float64).reshape(-1, 2)
+
+
+def _near(grids: GridMaps, centres: np.ndarray, radius: float) -> np.ndarray:
+    """(ni, nj) bool: cells whose centre lies within `radius` of one of the (n, 2) cells `centres`."""
+    k = math.floor(radius / grids.cell_size)
+    di, dj = np.mgrid[-k : k + 1, -k : k + 1]
+    keep = np.hypot(di, dj) * grids.cell_size <= radius
+    stencil = np.stack([di[keep], dj[keep]], axis=1)
+    cells = (centres[:, None, :] + stencil[None, :, :]).reshape(-1, 2)
+    ni, nj = grids.shape
+    cells = cells[(cells[:, 0] >= 0) & (cells[:, 0] < ni) & (cells[:, 1] >= 0) & (cells[:, 1] < nj)]
+    mask = np.zeros(grids.shape, bool)
+    mask[cells[:, 0], cells[:, 1]] = True
+    return mask
+
+
+def with_trail(
+    grids: GridMaps, points: np.ndarray, radius: float, blind_radius: float = 0.0, base: Pose2D | None = None
+) -> GridMaps:
+    """`grids` with the unknown cells within `radius` of the trail points (and within `blind_radius` of `base`)
+    made navigable, and no frontier within `blind_radius` of the trail points."""
+    if not len(points) and base is None:
+        return grids
+
+    def cells_of(pts: np.ndarray) -> np.ndarray:
+        xyz = np.column_stack([pts, np.full(len(pts), grids.floor_height)])
+        return np.unique(grids.to_cell(xyz), axis=0)
+
+    centres = cells_of(points) if len(points) else np.zeros((0, 2), np.int64)
+    opened = _near(grids, centres, radius)
+    if base is not None:
+        opened |= _near(grids, cells_of(np.array([[base.x, base.y]])), blind_radius)
+    opened &= grids.unknown
+    blind = _near(grids, centres, blind_radius) if blind_radius > radius else opened
+    return replace(
+        grids,
+        navigable=grids.navigable | opened,
+        unknown=grids.unknown & ~opened,
+        frontier=grids.frontier & ~opened & ~blind,
+    )
+
+
+@dataclass
+class PlanningMap:
+    """The planning grid of the memory, rebuilt when the memory changes.
+
+    Args:
+        memory: the spatial memory.
+        config: the navigation parameters (footprint margin, clearance cost).
+        cell_size: metres per cell.
+        half_width: half the base's width (m).
+    """
+
+    memory: Any
+    config: NavigationConfig
+    cell_size: float = PLAN_CELL_SIZE
+    half_width: float = FOOTPRINT_M[1] / 2
+    _cached: tuple[Any, Costmap] | None = field(default=None, repr=False)
+
+    def costmap(self, base: Pose2D | None = None) -> Costmap:
+        """The planning grid now, with the trail of the base (and its pose `base`) free.
+
+        Raises:
+            ValueError: the memory's maps are not in the x-y plane (see `build_costmap`).
+        """
+        here = None if base is None else (round(base.x / self.cell_size), round(base.y / self.cell_size))
+        key = (int(self.memory.voxels.version), len(self.memory.observations), here)
+        if self._cached is not None and self._cached[0] == key:
+            return self._cached[1]
+        grids = with_trail(
+            self.memory.grid_maps(self.cell_size),
+            trail_points(self.memory, base),
+            self.half_width,
+            self.config.blind_radius,
+            base,
+        )
+        cfg = self.config
+        costmap = build_costmap(
+            grids,
+            half_width=self.half_width,
+            footprint_margin=cfg.footprint_margin,
+            clearance_weight=cfg.clearance_weight,
+            clearance_decay=cfg.clearance_decay,
+        )
+        self._cached = (key, costmap)
+        return costmap
+
+    def clearance(self, x: float, y: float) -> float:
+        """Metres from (x, y) to the nearest obstacle cell of the current grid (inf outside the grid)."""
+        costmap = self.costmap()
+        cell = costmap.cell_of((x, y))
+        if not costmap.in_bounds(cell):
+            return math.inf
+        return float(costmap.clearance[cell])
+
+    def is_obstacle_free(self, points: np.ndarray) -> bool:
+        """Whether none of the (n, 2) points lies in an inflated obstacle cell (a path still free to follow)."""
+        costmap = self.costmap()
+        pts = np.asarray(points, np.float64).reshape(-1, 2)
+        if not len(pts):
+            return True
+        xyz = np.column_stack([pts, np.full(len(pts), costmap.grids.floor_height)])
+        ij = costmap.grids.to_cell(xyz)
+        inside = (ij[:, 0] >= 0) & (ij[:, 0] < costmap.shape[0]) & (ij[:, 1] >= 0) & (ij[:, 1] < costmap.shape[1])
+        return not bool(costmap.lethal[ij[inside, 0], ij[inside, 1]].any())
+
+
+__all__ = ["CAMERA_AHEAD_M", "PLAN_CELL_SIZE", "PlanningMap", "trail_points", "with_trail"]

@@ -1,0 +1,145 @@
+"""What the robot's latest camera frames say about a target: seen there, seen elsewhere, or absent where it
+should have been seen.
+
+The leaves look through the memory's newest stored images (the frames SLAM processed, which perception adds
+beside the tree; the last `w_rt` of them keep their colour), never through the simulator. A cached target is
+*expected in view* when its point projects inside an image, in front of the camera, within the depth range, and
+the depth there does not show something nearer in front of it; a verified detection then confirms it, and no
+detection in such images means it is no longer there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from skills.target import Target
+
+
+@dataclass(frozen=True)
+class Sighting:
+    """What the latest images say about a target.
+
+    Attributes:
+        images: the image ids looked at, newest first.
+        found: the verified target in them (None: not found).
+        expected: how many of the images should have shown the cached target (it projects into them unoccluded).
+    """
+
+    images: list[int]
+    found: Target | None
+    expected: int
+
+
+def recent_image_ids(memory: Any, since: float | None = None, count: int = 3) -> list[int]:
+    """The newest stored observations that still have their colour, newest first.
+
+    Args:
+        memory: the spatial memory.
+        since: only images taken at or after this robot time.
+        count: at most this many.
+    """
+    out: list[int] = []
+    for obs in reversed(list(memory.observations)):
+        if since is not None and obs.timestamp < since:
+            break
+        if obs.color_jpeg is not None:
+            out.append(int(obs.obs_id))
+            if len(out) >= count:
+                break
+    return out
+
+
+def project(point: np.ndarray, pose: np.ndarray, intrinsics: np.ndarray) -> tuple[float, float, float] | None:
+    """Pixel (u, v) (pixel-edge coordinates) and z-depth of a map point in a camera, or None behind it."""
+    cam = np.linalg.inv(np.asarray(pose, np.float64)) @ np.append(np.asarray(point, np.float64), 1.0)
+    z = float(cam[2])
+    if z <= 1e-6:
+        return None
+    k = np.asarray(intrinsics, np.float64)
+    u = k[0, 0] * cam[0] / z + k[0, 2] + 0.5
+    v = k[1, 1] * cam[1] / z + k[1, 2] + 0.5
+    return float(u), float(v), z
+
+
+def expected_in_view(
+    memory: Any,
+    image_id: int,
+    point: np.ndarray,
+    *,
+    margin_px: float = 10.0,
+    max_depth: float = 3.0,
+    occlusion_tolerance: float = 0.15,
+) -> bool:
+    """Whether a stored image should show `point`: inside the image by `margin_px`, in front of the camera within
+    `max_depth`, and no valid depth more than `occlusion_tolerance` nearer at its pixel (nothing in front)."""
+    try:
+        image = memory.get_image(image_id)
+    except KeyError:
+        return False
+    depth = image.depth
+    if depth is None:
+        return False
+    projected = project(point, image.pose, image.intrinsics)
+    if projected is None:
+        return False
+    u, v, z = projected
+    h, w = depth.shape
+    if not (margin_px <= u < w - margin_px and margin_px <= v < h - margin_px) or z > max_depth:
+        return False
+    row, col = int(v), int(u)
+    patch = depth[max(0, row - 2) : row + 3, max(0, col - 2) : col + 3]
+    valid = patch[patch > 0]
+    if valid.size == 0:
+        return True  # no return there (a specular hole): nothing says it is hidden
+    return bool(np.median(valid) >= z - occlusion_tolerance)
+
+
+def box_fully_visible(box: tuple[float, float, float, float], width: int, height: int, margin_px: float = 2.0) -> bool:
+    """Whether a detection box lies inside the image, off its borders (the object is not cut by the frame)."""
+    x0, y0, x1, y1 = box
+    return x0 >= margin_px and y0 >= margin_px and x1 <= width - margin_px and y1 <= height - margin_px
+
+
+def look_for(
+    memory: Any, localizer: Any, query: str, cached: Target | None, *, since: float | None = None, count: int = 3
+) -> Sighting:
+    """Detect and verify `query` in the newest stored images, and count those that should have shown `cached`.
+
+    Args:
+        memory: the spatial memory.
+        localizer: the hybrid localizer (`localize_in_images`).
+        query: what to look for.
+        cached: the cached target (None: only look).
+        since: only images taken at or after this robot time (e.g. after the base turned to face the target).
+        count: how many of the newest images to look at.
+    """
+    images = recent_image_ids(memory, since, count)
+    if not images:
+        return Sighting([], None, 0)
+    outcome = localizer.localize_in_images(query, images)
+    found = None
+    if outcome.found:
+        seen_at = float(memory.get_image(outcome.image_id).timestamp)
+        found = Target.from_localization(outcome, seen_at)
+        if cached is not None:
+            found = Target(
+                query=cached.query or found.query,
+                position=found.position,
+                image_id=found.image_id,
+                retrieval_score=cached.retrieval_score,
+                detector_score=found.detector_score,
+                caption=found.caption or cached.caption,
+                seen_at=found.seen_at,
+                box=found.box,
+            )
+    expected = 0
+    if cached is not None:
+        point = np.asarray(cached.position, np.float64)
+        expected = sum(expected_in_view(memory, i, point) for i in images)
+    return Sighting(images, found, expected)
+
+
+__all__ = ["Sighting", "box_fully_visible", "expected_in_view", "look_for", "project", "recent_image_ids"]
