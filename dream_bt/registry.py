@@ -63,8 +63,8 @@ class NodeType:
 def model_from_class(cls: type[BTNode], description: str | None = None) -> NodeModel:
     """The palette model of a node class, from its py_trees port declarations and docstring.
 
-    A port declared in both ``INPUT_PORTS`` and ``OUTPUT_PORTS`` is an ``inout`` port (BT.CPP's
-    ``BidirectionalPort``): the node reads it and writes it back.
+    An input port named in ``INOUT_PORTS`` is an ``inout`` port (BT.CPP's ``BidirectionalPort``): the node reads
+    it and writes it back.
     """
     ports: dict[str, PortModel] = {}
     for direction, declared in (("input", cls.INPUT_PORTS), ("output", cls.OUTPUT_PORTS)):
@@ -73,12 +73,9 @@ def model_from_class(cls: type[BTNode], description: str | None = None) -> NodeM
             if info.has_default:
                 value = info.default_value
                 default = ("true" if value else "false") if isinstance(value, bool) else str(value)
-            if name in ports:  # declared as both input and output: BehaviorTree.CPP's InOut port
-                ports[name] = replace(ports[name], direction="inout")
-                continue
             ports[name] = PortModel(
                 name=name,
-                direction=direction,
+                direction="inout" if name in cls.INOUT_PORTS else direction,
                 type_name=type_name(info.data_type),
                 default=default,
                 description=info.description,

@@ -111,13 +111,33 @@ class BTNode(PortsMixin):
     OUTPUT_PORTS: dict[str, PortInformation] = {}
     #: Ports whose text is handed to the node as written, never resolved as a {key} reference.
     RAW_PORTS: ClassVar[frozenset[str]] = frozenset()
+    #: Input ports the node also writes back (BehaviorTree.CPP's ``InOut`` ports, e.g. a target it refines).
+    #: py_trees allows a name in only one of ``INPUT_PORTS`` / ``OUTPUT_PORTS``: declare it as an input, name it here.
+    INOUT_PORTS: ClassVar[frozenset[str]] = frozenset()
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
+        both = set(cls.__dict__.get("INPUT_PORTS", {})) & set(cls.__dict__.get("OUTPUT_PORTS", {}))
+        if both:
+            raise TypeError(
+                f"{cls.__name__}: port(s) {', '.join(sorted(both))} in both INPUT_PORTS and OUTPUT_PORTS; declare an "
+                "in/out port in INPUT_PORTS only and name it in INOUT_PORTS (BehaviorTree.CPP's InOut port)"
+            )
         # dream-bt keeps its own registry (with categories and palettes), so py_trees' is left alone.
         kwargs.setdefault("register", False)
         super().__init_subclass__(**kwargs)
         if "BT_ID" not in cls.__dict__:
             cls.BT_ID = cls.__name__
+        unknown = cls.INOUT_PORTS - set(cls.INPUT_PORTS)
+        if unknown:
+            raise TypeError(f"{cls.__name__}: INOUT_PORTS {', '.join(sorted(unknown))} are not in INPUT_PORTS")
+
+    def setup_ports(self, port_remappings: dict[str, str] | None = None, *args: Any, **kwargs: Any) -> None:
+        """py_trees' port set-up, then write access for the in/out ports (to the same blackboard entry)."""
+        super().setup_ports(port_remappings, *args, **kwargs)
+        client = self.blackboard_client
+        for port in self.INOUT_PORTS:
+            absolute = client.absolute_name(port)
+            client.register_key(key=port, access=common.Access.WRITE, remap_to=client.remappings[absolute])
 
     # The builder attaches the binding right after construction.
     bt: NodeBinding

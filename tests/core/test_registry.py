@@ -55,12 +55,51 @@ def test_every_builtin_documents_an_xml_example() -> None:
 
 def test_skill_leaves_come_from_the_entry_point_with_typed_ports() -> None:
     registry = default_registry()
-    navigate = registry.get("Navigate")
-    assert navigate is not None and navigate.origin == "skills" and not navigate.implemented
-    assert navigate.model.ports["docking_distance"] == PortModel(
-        "docking_distance", "input", "double", "0.85", "manipulation range d_m of the docking point (m)"
+    look = registry.get("LookAround")
+    assert look is not None and look.origin == "skills" and look.implemented
+    # A parameter port is named after its configuration key and shows the configuration's default.
+    assert look.model.ports["look_pitch"].default == "15.0"
+    assert look.model.ports["look_pitch"].type_name == "double"
+    assert look.model.ports["error_code"].direction == "output"
+    assert look.model.ports["target"].type_name == "Target"
+    pickup = registry.get("Pickup")  # declared until the manipulation skills arrive
+    assert pickup is not None and not pickup.implemented and "manipulation skills" in pickup.unavailable
+
+
+def test_an_inout_port_is_read_and_written_back() -> None:
+    import pytest
+    from py_trees.common import Status
+    from py_trees.ports import PortInformation
+
+    from dream_bt.nodes.base import BTAction
+    from dream_bt.registry import model_from_class
+    from dream_bt.testing import tick_trace
+
+    class Refine(BTAction):
+        """Append '!' to the text it reads."""
+
+        INPUT_PORTS = {"text": PortInformation(data_type=str, description="read, then written back")}
+        OUTPUT_PORTS: dict[str, PortInformation] = {}
+        INOUT_PORTS = frozenset({"text"})
+
+        def update(self) -> Status:
+            self.write("text", self.read("text") + "!")
+            return Status.SUCCESS
+
+    assert model_from_class(Refine).ports["text"].direction == "inout"
+    registry = default_registry()
+    registry.register(Refine, origin="test")
+    tree = (
+        '<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>'
+        '<SetBlackboard output_key="t" value="go"/><Refine text="{t}"/><Refine text="{t}"/>'
+        "</Sequence></BehaviorTree></root>"
     )
-    assert "navigation skills" in navigate.unavailable
+    assert tick_trace(tree, registry=registry)[-1].blackboard["t"] == "go!!"
+    with pytest.raises(TypeError, match="INOUT_PORTS"):
+
+        class Both(BTAction):  # the same name in both dictionaries: py_trees refuses it, we say what to do
+            INPUT_PORTS = {"x": PortInformation(data_type=str)}
+            OUTPUT_PORTS = {"x": PortInformation(data_type=str)}
 
 
 def test_placeholders_do_not_override_registered_nodes() -> None:
