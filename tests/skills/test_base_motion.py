@@ -13,7 +13,6 @@ import numpy as np
 from drivers.interfaces import BaseLimits, CollisionStop, MotionState, MotionStatus, Pose2D, Twist2D
 from skills.base_motion import BaseMotion, FollowConfig, MotionResult
 
-
 ORIGIN = Pose2D(0.0, 0.0, 0.0)
 
 
