@@ -34,6 +34,9 @@ class NavigationConfig:
         blind_radius: the wrist camera does not see the floor this close to the base (m): no frontier there, and
             a plan may cross those unknown cells to leave the base's position.
         arrival_distance: Navigate succeeds within this distance of the target (m, the paper's 1 m).
+        explore_goals: frontier goals one Explore run heads for (a goal seen on the way is replaced by the next
+            best) before it drives to the last one and looks around there.
+        focus_sweep: the width of Reacquire's focused sweep around the cached target (deg).
     """
 
     min_goal_distance: float = 0.85
@@ -55,6 +58,8 @@ class NavigationConfig:
     drive_pitch: float = 30.0
     blind_radius: float = 1.0
     arrival_distance: float = 1.0
+    explore_goals: int = 3
+    focus_sweep: float = 120.0
 
 
 @dataclass(frozen=True)

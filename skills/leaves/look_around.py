@@ -8,9 +8,9 @@ all around the robot (DREAM Sec. III-B's look-around sweep).
 The sweep has two turns. The first, quick one (`floor_speed`) keeps the camera low (`floor_pitch`, the start
 pose's 40°) and maps the floor around the base, which the raised camera cannot see; the second, slower one
 (`look_speed`, 0.5 rad/s: SLAM's 5 Hz frames lie 6° apart, a tenth of the camera's field of view) tilts it up
-to `look_pitch` for the table tops and what lies beyond. The frames reach the memory through perception,
-beside the tree. With a `query`, the leaf localizes it at the end and writes `target` when found; it succeeds
-either way (it looked).
+to `look_pitch` for the table tops and what lies beyond (`skills.sweep.Sweep`, which Explore and Reacquire
+share). The frames reach the memory through perception, beside the tree. With a `query`, the leaf localizes it
+at the end and writes `target` when found; it succeeds either way (it looked).
 """
 
 from __future__ import annotations
@@ -21,9 +21,8 @@ from py_trees.ports import PortInformation
 
 from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
 from dream_bt.nodes.base import Status
-from drivers.interfaces import wrap_angle
-from skills.camera_view import look_configuration, move_arm
 from skills.leaf import SkillLeaf, config_port, target_port
+from skills.sweep import Sweep, look_around_phases
 from skills.target import Target
 
 
@@ -46,38 +45,16 @@ class LookAround(SkillLeaf):
 
     def on_start(self) -> Status:
         nav = self.navigation
-        self.sweep = math.radians(float(self.read("sweep")))
-        self.turns = [(nav.look_pitch, nav.look_speed)]
-        if nav.floor_speed > 0:
-            self.turns.insert(0, (nav.floor_pitch, nav.floor_speed))
         self.found: Target | None = None
-        self._next_turn()
+        self.sweep = Sweep(self.robot, look_around_phases(nav, math.radians(float(self.read("sweep")))))
+        self.sweep.start()
+        self.feedback(self.sweep.describe())
         return Status.RUNNING
 
-    def _next_turn(self) -> None:
-        pitch, self.speed = self.turns.pop(0)
-        self.turned = 0.0
-        self.last_heading = self.robot.slam.base_pose().theta
-        self.arm_ready_at = self.now() + move_arm(self.robot.arm, look_configuration(pitch))
-        self.pitch = pitch
-        self.feedback(f"tilting the camera to {pitch:.0f}°")
-
     def on_poll(self) -> Status:
-        if self.now() < self.arm_ready_at:
-            return Status.RUNNING
-        heading = self.robot.slam.base_pose().theta
-        self.turned += abs(wrap_angle(heading - self.last_heading))
-        self.last_heading = heading
-        if self.turned >= self.sweep:
-            self.robot.base.stop()
-            if self.turns:
-                self._next_turn()
-                return Status.RUNNING
+        if self.sweep.step():
             return self._finish()
-        self.robot.base.set_velocity(0.0, 0.0, min(self.speed, self.robot.base.limits.max_wz))
-        self.feedback(
-            f"looking around at {self.pitch:.0f}°: {math.degrees(self.turned):.0f}/{math.degrees(self.sweep):.0f}°"
-        )
+        self.feedback(self.sweep.describe())
         return Status.RUNNING
 
     def _finish(self) -> Status:
@@ -96,7 +73,7 @@ class LookAround(SkillLeaf):
             self.write("target", self.found)
 
     def stop_motion(self) -> None:
-        self.robot.base.stop()
+        self.robot.base.stop()  # what Sweep.stop does, also when on_start failed before the sweep existed
 
 
 __all__ = ["LookAround"]

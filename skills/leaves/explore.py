@@ -1,0 +1,308 @@
+"""Explore: drive to the best frontier of the value map, look around there, and end (DREAM Sec. III-B, Eq. 5-9).
+
+.. code-block:: xml
+
+    <RetryUntilSuccessful num_attempts="8">
+      <Sequence>
+        <Explore query="{object}" error_code="{why}"/>
+        <Localize query="{object}" target="{object_target}"/>
+      </Sequence>
+    </RetryUntilSuccessful>
+
+When the localizer answers "object not found", the tree explores. The goal is a frontier cell of the memory's 2D
+maps (an unknown cell next to a navigable one), ranked by the exploration score w V_T + (1 - w) V_S: the recency
+map V_T (regions not seen for long) and the semantic map V_S of the query's text feature (regions whose features
+resemble the query), `skills.navigation.frontier.explore_goals`. Goals at least d_e (`min_goal_distance`) from the
+base come first, all frontiers otherwise, so the base does not dither next to itself.
+
+The leaf drives there in a receding horizon: it follows the first `horizon_waypoints` of the A* path with the
+camera at `drive_pitch` (floor ahead and table tops), then re-senses and replans, to the same goal while it is
+still unexplored. A goal that the camera saw on the way is replaced by the next best one, up to `explore_goals`
+goals per run; the last is driven to even if seen. At the goal it looks around (`skills.sweep`, as LookAround) and
+succeeds if the memory's known cells grew.
+
+FAILURE reasons: ``no_frontier`` (no reachable frontier is left: the reachable world is explored, or every
+frontier failed before), ``nothing_new`` (the run ended without the known area growing), ``blocked`` (contacts
+three times in one run), ``unreachable`` (the base itself is off the map). Goals that failed (unreachable or
+blocked) are remembered across runs of the node, so a retrying tree does not pick them again at once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from py_trees.ports import PortInformation
+
+from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
+from dream_bt.nodes.base import Status
+from skills.base_motion import BaseMotion, FollowConfig, MotionResult
+from skills.camera_view import look_configuration, move_arm
+from skills.config import NavigationConfig
+from skills.leaf import SkillLeaf, config_port, query_port
+from skills.navigation.astar import PlannedPath, UnreachableError, plan_path
+from skills.navigation.costmap import Costmap
+from skills.navigation.frontier import FrontierGoal, explore_goals
+from skills.navigation.horizon import truncate_path
+from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap
+from skills.sweep import Sweep, look_around_phases
+
+EXCLUSION_RADIUS = 0.5
+"""A frontier this close (m) to a goal that failed is not chosen while that goal is remembered."""
+
+REMEMBERED_FAILURES = 12
+"""How many failed goals the node remembers (the oldest is forgotten first)."""
+
+REPLAN_AHEAD = 0.3
+"""Replan when this little (m) is left of a truncated path, so the base does not stop at each horizon."""
+
+CHECK_EVERY = 5
+"""Ticks between checks that the path ahead is still free (the memory grows while the base drives)."""
+
+MIN_NEW_CELLS = 20
+"""Known cells (5 cm) the memory must gain in a run for it to have seen something new (0.05 m²)."""
+
+AROUND_RADIUS = 1.5
+"""The disc around the base (m) whose floor must be partly known before the leaf heads for a frontier."""
+
+KNOWN_AROUND = 0.25
+"""The part of that disc that must be known; less means a fresh start, and the leaf looks around first."""
+
+MAX_BLOCKS = 3
+"""Contacts or stalls in one run before the leaf gives up as ``blocked``."""
+
+
+def on_grid(values: np.ndarray, origin: np.ndarray, costmap: Costmap) -> np.ndarray:
+    """A per-cell map of the memory's grid (corner `origin`) on the planning grid, which may be larger (grown
+    around the base); NaN (unobserved) outside the memory's grid.
+
+    Args:
+        values: (ni, nj) values on the memory's grid of the same cell size.
+        origin: the plane coordinates of that grid's cell [0, 0] corner.
+        costmap: the planning grid.
+    """
+    out = np.full(costmap.shape, np.nan)
+    cell = costmap.grids.cell_size
+    shift = np.rint((np.asarray(origin, np.float64) - np.asarray(costmap.grids.origin, np.float64)) / cell)
+    di, dj = int(shift[0]), int(shift[1])
+    ni, nj = values.shape
+    # The overlap of the two grids, in each grid's indices.
+    i0, j0 = max(0, di), max(0, dj)
+    i1, j1 = min(costmap.shape[0], di + ni), min(costmap.shape[1], dj + nj)
+    if i1 > i0 and j1 > j0:
+        out[i0:i1, j0:j1] = values[i0 - di : i1 - di, j0 - dj : j1 - dj]
+    return out
+
+
+class Explore(SkillLeaf):
+    """Frontier exploration on the recency and semantic value maps: drive to the best frontier, look around."""
+
+    INPUT_PORTS: dict[str, PortInformation] = {
+        "query": query_port("what the exploration looks for (biases the semantic value map)"),
+        "min_goal_distance": config_port(
+            "navigation", "min_goal_distance", "frontier goals at least this far (d_e, m)"
+        ),
+        "recency_weight": config_port("navigation", "recency_weight", "weight w of V_T in the score (V_S: 1 - w)"),
+        "horizon_waypoints": config_port("navigation", "horizon_waypoints", "waypoints followed before replanning"),
+        "explore_goals": config_port("navigation", "explore_goals", "goals one run heads for before looking"),
+        "cruise_speed": config_port("navigation", "cruise_speed", "base speed on open floor (m/s)"),
+    }
+    OUTPUT_PORTS: dict[str, PortInformation] = {ERROR_CODE_PORT: error_code_port()}
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.stats: dict[str, int] = {"goals": 0, "unreachable": 0, "blocked": 0, "replans": 0, "nothing_new": 0}
+        self.stats["no_frontier"] = 0
+        #: Goals that failed, newest last: a frontier near one is not chosen (kept across runs of the node).
+        self.failed_goals: list[tuple[float, float]] = []
+        self.sweep: Sweep | None = None
+
+    # ------------------------------------------------------------------ the hooks
+    def on_start(self) -> Status:
+        nav = self.navigation
+        self.nav: NavigationConfig = nav
+        self.planner = PlanningMap(self.memory, nav)
+        self.motion = BaseMotion(
+            self.robot.base, self.robot.slam, self.robot.clock, FollowConfig(cruise_speed=nav.cruise_speed)
+        )
+        self.sweep = None
+        self.goals_this_run = 0
+        self.blocks = 0
+        self.ticks = 0
+        self.known_before = self._known_cells()
+        query = str(self.read("query"))
+        self.query_feature = np.asarray(self.localizer.text_encoder.encode([query]), np.float32)[0]
+        if not self._map_around_base():
+            # Nothing mapped under the base yet (a fresh start): looking around here is the first exploration.
+            return self._look_around()
+        move_arm(self.robot.arm, look_configuration(nav.drive_pitch))
+        self._choose_goal()
+        return Status.RUNNING
+
+    def on_poll(self) -> Status:
+        self.ticks += 1
+        if self.sweep is not None:
+            if self.sweep.step():
+                return self._finish()
+            where = f"at frontier {self.goals_this_run}" if self.goals_this_run else "where the base stands"
+            self.feedback(f"{where}: {self.sweep.describe()}")
+            return Status.RUNNING
+        result = self.motion.step()
+        if result == MotionResult.BLOCKED:
+            return self._blocked()
+        if result == MotionResult.ARRIVED and not self.truncated:
+            return self._look_around()
+        horizon_done = result == MotionResult.ARRIVED or (self.truncated and self.motion.remaining() < REPLAN_AHEAD)
+        if horizon_done or (self.ticks % CHECK_EVERY == 0 and not self.planner.is_obstacle_free(self._ahead())):
+            self._replan()
+        self.feedback(
+            f"exploring frontier {self.rank + 1}/{self.candidates} (score {self.goal.score:.2f}), "
+            f"{self._to_go():.1f} m to go"
+        )
+        return Status.RUNNING
+
+    def stop_motion(self) -> None:
+        self.robot.base.stop()  # the motion and the sweep both command only the base
+
+    # ------------------------------------------------------------------ goals
+    def _known_cells(self) -> int:
+        grids = self.memory.grid_maps(PLAN_CELL_SIZE)
+        return int((~np.asarray(grids.unknown, bool)).sum()) if len(self.memory) else 0
+
+    def _map_around_base(self) -> bool:
+        """Whether the memory knows a good part (`KNOWN_AROUND`) of the floor within `AROUND_RADIUS` of the base;
+        if not (a fresh start), the leaf looks around where it stands before choosing a frontier."""
+        if not len(self.memory):
+            return False
+        pose = self.motion.pose()
+        costmap = self.planner.costmap(pose)
+        ci, cj = costmap.cell_of((pose.x, pose.y))
+        k = math.ceil(AROUND_RADIUS / costmap.grids.cell_size)
+        di, dj = np.mgrid[-k : k + 1, -k : k + 1]
+        disc = np.hypot(di, dj) <= k
+        ii, jj = ci + di[disc], cj + dj[disc]
+        inside = (ii >= 0) & (ii < costmap.shape[0]) & (jj >= 0) & (jj < costmap.shape[1])
+        known = ~np.asarray(costmap.grids.unknown, bool)[ii[inside], jj[inside]]
+        return bool(known.sum() >= KNOWN_AROUND * disc.sum())
+
+    def _excluded(self, xy: tuple[float, float]) -> bool:
+        return any(math.dist(xy, bad) < EXCLUSION_RADIUS for bad in self.failed_goals)
+
+    def _remember_failure(self, xy: tuple[float, float]) -> None:
+        self.failed_goals.append(xy)
+        del self.failed_goals[:-REMEMBERED_FAILURES]
+
+    def _candidates(self) -> list[FrontierGoal]:
+        """The frontier goals, best first, away from the goals that failed.
+
+        Raises:
+            LeafFailure: no_frontier (none left), unreachable (the base is off the map or in an obstacle).
+        """
+        pose = self.motion.pose()
+        costmap = self.planner.costmap(pose)
+        now = self.now()
+        grids = self.memory.grid_maps(PLAN_CELL_SIZE)
+        recency = on_grid(self.memory.recency_map(now, PLAN_CELL_SIZE), grids.origin, costmap)
+        semantic = on_grid(self.memory.semantic_map(self.query_feature, PLAN_CELL_SIZE), grids.origin, costmap)
+        try:
+            goals = explore_goals(costmap, (pose.x, pose.y), recency, semantic, self.nav, self.nav.score_radius)
+        except UnreachableError as error:
+            if error.reason == "no_frontier":
+                self.stats["no_frontier"] += 1
+                self.fail("no_frontier", f"nothing left to explore: {error}")
+            self.fail("unreachable", f"cannot plan from the base: {error}")
+        fresh = [goal for goal in goals if not self._excluded(goal.xy)]
+        if not fresh:
+            # Every reachable frontier lies near a goal that failed: forget them, so a later run tries again.
+            self.failed_goals.clear()
+            self.stats["no_frontier"] += 1
+            self.fail("no_frontier", f"the {len(goals)} reachable frontier cells all lie near goals that failed")
+        return fresh
+
+    def _choose_goal(self) -> None:
+        """Head for the best frontier goal that A* reaches (a new goal of this run)."""
+        pose = self.motion.pose()
+        goals = self._candidates()
+        costmap = self.planner.costmap(pose)
+        for rank, goal in enumerate(goals[:10]):
+            try:
+                path = plan_path(costmap, (pose.x, pose.y), goal.xy)
+            except UnreachableError:
+                self.stats["unreachable"] += 1
+                self._remember_failure(goal.xy)
+                continue
+            self.goal, self.rank, self.candidates = goal, rank, len(goals)
+            self.goals_this_run += 1
+            self.stats["goals"] += 1
+            self._follow(path)
+            return
+        self.fail("no_frontier", f"none of the {min(len(goals), 10)} best frontier goals has a path")
+
+    def _goal_still_open(self) -> bool:
+        """Whether the goal is still worth heading for: unexplored (or the last goal of the run) and not lethal."""
+        costmap = self.planner.costmap(self.motion.pose())
+        cell = costmap.cell_of(self.goal.xy)
+        if not costmap.in_bounds(cell) or costmap.lethal[cell]:
+            return False
+        unexplored = bool(costmap.grids.unknown[cell])
+        return unexplored or self.goals_this_run >= max(1, self.nav.explore_goals)
+
+    def _replan(self) -> None:
+        """Re-sense and replan: the same goal while it is open, else the next best."""
+        self.stats["replans"] += 1
+        if not self._goal_still_open():
+            self._choose_goal()
+            return
+        pose = self.motion.pose()
+        try:
+            path = plan_path(self.planner.costmap(pose), (pose.x, pose.y), self.goal.xy)
+        except UnreachableError:
+            self.stats["unreachable"] += 1
+            self._remember_failure(self.goal.xy)
+            self._choose_goal()
+            return
+        self._follow(path)
+
+    def _follow(self, path: PlannedPath) -> None:
+        pose = self.motion.pose()
+        self.path = path.waypoints
+        ahead = truncate_path(path.waypoints, (pose.x, pose.y), None, self.nav)
+        self.truncated = len(ahead) < len(path.waypoints)
+        self.motion.follow(ahead, clearance=self.planner.clearance)
+
+    def _ahead(self) -> np.ndarray:
+        return np.asarray(self.motion.waypoints[self.motion.index :], np.float64)
+
+    def _to_go(self) -> float:
+        pose = self.motion.pose()
+        return math.dist((pose.x, pose.y), self.goal.xy)
+
+    def _blocked(self) -> Status:
+        self.blocks += 1
+        self.stats["blocked"] += 1
+        self._remember_failure(self.goal.xy)
+        if self.blocks >= MAX_BLOCKS:
+            self.fail("blocked", f"stopped {self.blocks} times on the way to frontiers ({self.motion.blocked_reason})")
+        self._choose_goal()
+        return Status.RUNNING
+
+    # ------------------------------------------------------------------ at the goal
+    def _look_around(self) -> Status:
+        self.motion.stop()
+        self.sweep = Sweep(self.robot, look_around_phases(self.nav))
+        self.sweep.start()
+        where = f"reached frontier {self.goals_this_run}" if self.goals_this_run else "no map here yet"
+        self.feedback(f"{where}; {self.sweep.describe()}")
+        return Status.RUNNING
+
+    def _finish(self) -> Status:
+        gained = self._known_cells() - self.known_before
+        if gained < MIN_NEW_CELLS:
+            self.stats["nothing_new"] += 1
+            self.fail("nothing_new", f"explored {self.goals_this_run} frontier(s) but the known area grew by {gained}")
+        area = gained * PLAN_CELL_SIZE**2
+        self.feedback(f"explored {self.goals_this_run} frontier(s): {area:.1f} m² more known")
+        return Status.SUCCESS
+
+
+__all__ = ["Explore"]
