@@ -57,7 +57,7 @@
 
   <BehaviorTree ID="ApproachTarget">
     <RecoveryNode name="approach" number_of_retries="3">
-      <Navigate name="navigate" query="{query}" target="{target}" docking_distance="0.85" horizon="16"/>
+      <Navigate name="navigate" query="{query}" target="{target}" docking_distance="0.85" horizon_waypoints="16"/>
       <Fallback name="reacquire_or_explore">
         <Reacquire name="reacquire" query="{query}" target="{target}" focus_radius="2.0" stale_distance="0.5"/>
         <SubTree ID="AcquireTarget" name="explore_again" query="{query}" target="{target}"/>

@@ -107,7 +107,7 @@ trees:
           query: '{query}'
           target: '{target}'
           docking_distance: '0.85'
-          horizon: '16'
+          horizon_waypoints: '16'
       - Fallback:
           name: reacquire_or_explore
           children:

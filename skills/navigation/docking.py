@@ -37,7 +37,13 @@ class DockingPlan:
     candidates: int
 
 
-def local_free(costmap: Costmap, cells: np.ndarray, target_xy: tuple[float, float], object_radius: float) -> np.ndarray:
+def local_free(
+    costmap: Costmap,
+    cells: np.ndarray,
+    target_xy: tuple[float, float],
+    object_radius: float,
+    sight_height: float | None = None,
+) -> np.ndarray:
     """localFree(g, o) of (n, 2) candidate cells: no obstacle cell on the segment from g's centre to o.
 
     The segment is sampled every half cell, so no cell it crosses is skipped; samples within `object_radius` of
@@ -48,6 +54,8 @@ def local_free(costmap: Costmap, cells: np.ndarray, target_xy: tuple[float, floa
         cells: (n, 2) candidate cells.
         target_xy: the object's (x, y).
         object_radius: metres around the object whose obstacle cells are the object's own.
+        sight_height: the object's height above the floor (m): an obstacle cell lower than it (the table top under
+            it) does not block the line of sight; None: every obstacle cell blocks.
     """
     cells = np.asarray(cells, np.int64).reshape(-1, 2)
     if not len(cells):
@@ -65,6 +73,10 @@ def local_free(costmap: Costmap, cells: np.ndarray, target_xy: tuple[float, floa
     inside = (ij[:, 0] >= 0) & (ij[:, 0] < costmap.shape[0]) & (ij[:, 1] >= 0) & (ij[:, 1] < costmap.shape[1])
     hit = np.zeros(len(ij), bool)
     hit[inside] = grids.obstacle[ij[inside, 0], ij[inside, 1]]
+    if sight_height is not None:
+        # NaN (an obstacle without a measured height) keeps blocking.
+        low = grids.max_height[ij[inside, 0], ij[inside, 1]] <= sight_height
+        hit[inside] &= ~low
     blocked = hit.reshape(pts.shape[:2]) & ~near_object
     return ~blocked.any(axis=1)
 
@@ -75,6 +87,8 @@ def plan_docking(
     target_xy: tuple[float, float],
     config: NavigationConfig,
     object_radius: float = 0.15,
+    turn_clearance: float = 0.0,
+    sight_height: float | None = None,
 ) -> DockingPlan:
     """The docking pose for an object and the path to it.
 
@@ -84,6 +98,9 @@ def plan_docking(
         target_xy: the object's (x, y) (o_t).
         config: `docking_distance` (d_m).
         object_radius: metres around the object whose obstacle cells are its own (see `local_free`).
+        turn_clearance: prefer reachable candidates at least this far from obstacles (m), where the rectangular
+            base can turn in place to face the object; the others are used only when none is that clear.
+        sight_height: the object's height above the floor, for the corridor check (see `local_free`).
 
     Raises:
         UnreachableError: no_docking_candidate (no free cell within d_m), no_free_corridor (every candidate's
@@ -99,7 +116,7 @@ def plan_docking(
             "no_docking_candidate",
             f"no free cell within d_m = {config.docking_distance:.2f} m of the object at {target_xy}",
         )
-    cells = cells[local_free(costmap, cells, target_xy, object_radius)]
+    cells = cells[local_free(costmap, cells, target_xy, object_radius, sight_height)]
     if not len(cells):
         raise UnreachableError(
             "no_free_corridor",
@@ -112,6 +129,9 @@ def plan_docking(
         raise UnreachableError(
             "no_path", f"none of the {len(cells)} docking candidates near {target_xy} is reachable from {base_xy}"
         )
+    roomy = (costmap.clearance[cells[:, 0], cells[:, 1]] >= turn_clearance) & (dist < UNREACHED)
+    if roomy.any():
+        cells, dist = cells[roomy], dist[roomy]
     best = cells[int(np.argmin(dist))]
     cell = (int(best[0]), int(best[1]))
     path = tree.path_to(cell)

@@ -63,6 +63,34 @@ def _near(grids: GridMaps, centres: np.ndarray, radius: float) -> np.ndarray:
     return mask
 
 
+def padded(grids: GridMaps, points: np.ndarray, margin: float) -> GridMaps:
+    """`grids` grown with unknown cells so that every (n, 2) point lies `margin` inside it.
+
+    The memory's grid spans only what the camera has seen; early on (a fresh memory, a base that faced a wall)
+    the base itself may stand outside it, and a plan must start somewhere.
+    """
+    pts = np.asarray(points, np.float64).reshape(-1, 2)
+    if not len(pts):
+        return grids
+    k = math.ceil(margin / grids.cell_size)
+    cells = grids.to_cell(np.column_stack([pts, np.full(len(pts), grids.floor_height)]))
+    ni, nj = grids.shape
+    lo = np.maximum(0, k - cells.min(axis=0))
+    hi = np.maximum(0, cells.max(axis=0) + k + 1 - np.array([ni, nj]))
+    if not (lo.any() or hi.any()):
+        return grids
+    pad = ((int(lo[0]), int(hi[0])), (int(lo[1]), int(hi[1])))
+    return replace(
+        grids,
+        origin=np.asarray(grids.origin, np.float64) - lo * grids.cell_size,
+        obstacle=np.pad(grids.obstacle, pad, constant_values=False),
+        navigable=np.pad(grids.navigable, pad, constant_values=False),
+        frontier=np.pad(grids.frontier, pad, constant_values=False),
+        unknown=np.pad(grids.unknown, pad, constant_values=True),
+        max_height=np.pad(grids.max_height, pad, constant_values=np.nan),
+    )
+
+
 def with_trail(
     grids: GridMaps, points: np.ndarray, radius: float, blind_radius: float = 0.0, base: Pose2D | None = None
 ) -> GridMaps:
@@ -113,12 +141,14 @@ class PlanningMap:
             ValueError: the memory's maps are not in the x-y plane (see `build_costmap`).
         """
         here = None if base is None else (round(base.x / self.cell_size), round(base.y / self.cell_size))
-        key = (int(self.memory.voxels.version), len(self.memory.observations), here)
+        key = (*self._memory_key(), here)
         if self._cached is not None and self._cached[0] == key:
             return self._cached[1]
+        trail = trail_points(self.memory, base)
+        margin = max(self.config.blind_radius, self.half_width) + self.cell_size
         grids = with_trail(
-            self.memory.grid_maps(self.cell_size),
-            trail_points(self.memory, base),
+            padded(self.memory.grid_maps(self.cell_size), trail, margin),
+            trail,
             self.half_width,
             self.config.blind_radius,
             base,
@@ -134,9 +164,19 @@ class PlanningMap:
         self._cached = (key, costmap)
         return costmap
 
+    def current(self) -> Costmap:
+        """The last grid built while the memory has not changed since (whatever base pose it opened), else the
+        grid without a base pose: the clearance and path checks of every tick then reuse the plan's grid."""
+        if self._cached is not None and self._cached[0][:2] == self._memory_key():
+            return self._cached[1]
+        return self.costmap()
+
+    def _memory_key(self) -> tuple[int, int]:
+        return (int(self.memory.voxels.version), len(self.memory.observations))
+
     def clearance(self, x: float, y: float) -> float:
         """Metres from (x, y) to the nearest obstacle cell of the current grid (inf outside the grid)."""
-        costmap = self.costmap()
+        costmap = self.current()
         cell = costmap.cell_of((x, y))
         if not costmap.in_bounds(cell):
             return math.inf
@@ -144,7 +184,7 @@ class PlanningMap:
 
     def is_obstacle_free(self, points: np.ndarray) -> bool:
         """Whether none of the (n, 2) points lies in an inflated obstacle cell (a path still free to follow)."""
-        costmap = self.costmap()
+        costmap = self.current()
         pts = np.asarray(points, np.float64).reshape(-1, 2)
         if not len(pts):
             return True
@@ -154,4 +194,4 @@ class PlanningMap:
         return not bool(costmap.lethal[ij[inside, 0], ij[inside, 1]].any())
 
 
-__all__ = ["CAMERA_AHEAD_M", "PLAN_CELL_SIZE", "PlanningMap", "trail_points", "with_trail"]
+__all__ = ["CAMERA_AHEAD_M", "PLAN_CELL_SIZE", "PlanningMap", "padded", "trail_points", "with_trail"]

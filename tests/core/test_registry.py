@@ -122,14 +122,14 @@ def test_an_implementation_replaces_a_declared_type_but_not_another_implementati
 
     from dream_bt.nodes.base import BTAction
 
-    class Navigate(BTAction):
+    class Pickup(BTAction):  # a skill leaf still declared by its model only
         def update(self) -> Status:
             return Status.SUCCESS
 
     registry = default_registry()
-    registry.register(Navigate, origin="test")
-    navigate = registry.get("Navigate")
-    assert navigate is not None and navigate.implemented and navigate.cls is Navigate
+    registry.register(Pickup, origin="test")
+    pickup = registry.get("Pickup")
+    assert pickup is not None and pickup.implemented and pickup.cls is Pickup
 
     class Sequence(BTAction):
         def update(self) -> Status:

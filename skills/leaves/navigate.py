@@ -1,0 +1,364 @@
+"""Navigate: drive to a docking point next to a target, checking on the way that it is still there (DREAM
+Sec. III-B).
+
+.. code-block:: xml
+
+    <Navigate query="{object}" target="{object_target}" docking_distance="0.85" horizon_waypoints="16"
+              error_code="{why}"/>
+
+One planning cycle: the planning grid of the memory now (`skills.navigation.planner.PlanningMap`: the obstacle
+map inflated by the base's half width, with the clearance cost), the docking point (a navigable cell within d_m
+of the target with a free line of sight to it, the lowest path cost first, room to turn preferred; `plan_docking`)
+and A*'s path there, of which the base follows the first `horizon_waypoints` (`truncate_path`; no truncation once
+within d_m) before it re-senses and replans. It also replans when the rest of the path crosses a newly seen
+obstacle, and after a contact or a stall (``blocked`` after `MAX_BLOCKED` in a row). A goal the map cannot reach
+fails ``unreachable`` with the planner's reason.
+
+Within `focus_radius` of the target the base faces it and the wrist camera tilts towards it, and every new frame
+is checked (focused verification): a verified detection within `stale_distance` refines the target (written back
+to ``target``); one farther away, or none although the frames should have shown it, fails ``stale`` (with the new
+detection written as the target), so that the tree's RecoveryNode runs Reacquire.
+
+SUCCESS is the paper's criterion: the base has stopped within `arrival_distance` (1 m) of the target, and the
+target is fully visible in the wrist camera (a verified detection in a frame taken after the base stopped, its
+box inside the image). At the docking pose the leaf tries a few looks (`skills.navigation.approach.ADJUSTMENTS`)
+before it gives up. A target without a query (a literal ``x;y;z``) cannot be verified: it succeeds on arrival.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import ClassVar
+
+import numpy as np
+from py_trees.ports import PortInformation
+
+from dream_bt.nodes.base import Status
+from skills.base_motion import BaseMotion, FollowConfig, MotionResult
+from skills.camera_view import look_configuration, move_arm
+from skills.leaf import SkillLeaf, config_port, target_port
+from skills.navigation.approach import ADJUSTMENTS, approach_path, base_stopped, pitch_towards
+from skills.navigation.astar import UnreachableError
+from skills.navigation.costmap import Costmap
+from skills.navigation.docking import plan_docking
+from skills.navigation.horizon import path_length, truncate_path
+from skills.navigation.planner import PlanningMap
+from skills.observe import Sighting, box_fully_visible, look_for, recent_image_ids
+from skills.target import Target
+
+MAP_WAIT_S = 2.0
+"""With an empty memory the leaf waits this long (robot s) for perception's first frame before it plans."""
+
+MAX_BLOCKED = 3
+"""Contacts or stalls in a row before the leaf fails ``blocked`` (each one is replanned first)."""
+
+PATH_CHECK_PERIOD_S = 0.5
+"""How often (robot s) the rest of the path is checked against the obstacles seen since it was planned."""
+
+REAIM_DEG = 4.0
+"""The camera is re-aimed at the target when the wanted pitch differs by more than this (deg)."""
+
+MISSES_FOR_GONE = 2
+"""Focused checks in a row without the target, each with >= 2 frames that should have shown it: it is gone."""
+
+LOOK_PATIENCE_S = 2.0
+"""How long one look at the docking pose waits for a frame taken after the base stopped (robot s)."""
+
+CORRIDOR_SLACK_M = 0.1
+"""Added to `object_radius` in the docking corridor check: the localized centre is a few centimetres off, and the
+object's voxels smear by a cell or two, so the obstacle cells right around it are its own."""
+
+DOCKING_MARGIN_M = 0.1
+"""A docking point this much nearer than d_m is preferred: the margin for a target localized a little off."""
+
+TURN_CLEARANCE_M = 0.45
+"""A docking cell this far from obstacles lets the 0.74 x 0.50 m base turn in place (its circumscribed radius)."""
+
+
+class Navigate(SkillLeaf):
+    """A* to a docking point within reach of the target, in a receding horizon, verifying the target on the way.
+    FAILURE when the target is stale (not verified where it was cached), unreachable, or the path stays blocked."""
+
+    INPUT_PORTS: dict[str, PortInformation] = {
+        "query": PortInformation(
+            data_type=str, default_value="", description="the target's name, for focused verification on the way"
+        ),
+        "target": target_port("the target to reach; updated when verification moves it"),
+        "docking_distance": config_port("navigation", "docking_distance", "manipulation range d_m (m)"),
+        "horizon_waypoints": config_port(
+            "navigation", "horizon_waypoints", "waypoints followed before re-sensing and replanning"
+        ),
+        "focus_radius": config_port("navigation", "focus_radius", "focused verification within this distance (m)"),
+        "stale_distance": config_port("navigation", "stale_distance", "a detection this far from the cache (m)"),
+    }
+    INOUT_PORTS: ClassVar[frozenset[str]] = frozenset({"target"})
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.stats: dict[str, int] = {"plans": 0, "replans": 0, "stale": 0, "blocked": 0}
+
+    # ------------------------------------------------------------------ start
+    def on_start(self) -> Status:
+        target = self.read("target")
+        if not isinstance(target, Target):
+            self.fail("not_found", f"no target to navigate to (got {target!r})")
+        self.target: Target = target
+        self.query = str(self.read("query")) or target.query
+        self.cfg = self.navigation
+        self.planning = PlanningMap(self.memory, self.cfg)
+        self.motion = BaseMotion(
+            self.robot.base, self.robot.slam, self.robot.clock, FollowConfig(cruise_speed=self.cfg.cruise_speed)
+        )
+        self.pitch: float | None = None
+        self.settled_at = math.inf
+        self.phase = "drive"
+        self.cycle = 0
+        self.blocked_in_row = 0
+        self.misses = 0
+        self.checked_image = -1
+        self.next_path_check = self.now() + PATH_CHECK_PERIOD_S
+        self._aim(self.cfg.drive_pitch)
+        self.map_wait_until = self.now() + MAP_WAIT_S
+        if len(self.memory.observations):
+            self._plan()
+        else:
+            self.phase = "wait_map"  # perception has not integrated a frame yet: nothing to plan on
+        return Status.RUNNING
+
+    # ------------------------------------------------------------------ one tick
+    def on_poll(self) -> Status:
+        if self.phase == "dock":
+            return self._dock_poll()
+        if self.phase == "wait_map":
+            if not len(self.memory.observations) and self.now() < self.map_wait_until:
+                self.feedback("waiting for the first frame in the memory")
+                return Status.RUNNING
+            self.phase = "drive"
+            self._plan()
+        result = self.motion.step()
+        self._verify_on_the_way()
+        if result == MotionResult.BLOCKED:
+            self.stats["blocked"] += 1
+            self.blocked_in_row += 1
+            if self.blocked_in_row >= MAX_BLOCKED:
+                self.fail("blocked", f"blocked {self.blocked_in_row} times in a row: {self.motion.blocked_reason}")
+            self._replan(f"blocked ({self.motion.blocked_reason})")
+        elif result == MotionResult.ARRIVED:
+            self.blocked_in_row = 0
+            if self.final:
+                self._start_docking()
+                return Status.RUNNING
+            self._replan("horizon done")
+        elif self.now() >= self.next_path_check:
+            self.next_path_check = self.now() + PATH_CHECK_PERIOD_S
+            if not self.planning.is_obstacle_free(self.motion.waypoints[self.motion.index :]):
+                self._replan("new obstacle on the path")
+        to_go = self.motion.remaining() + self.rest_length
+        self.feedback(f"to the docking point: {to_go:.1f} m to go, replan {self.stats['replans']}")
+        return Status.RUNNING
+
+    # ------------------------------------------------------------------ planning
+    def _plan(self) -> None:
+        """Plan to the docking point and start following the horizon's waypoints."""
+        pose = self.motion.pose()
+        base_xy = (float(pose.x), float(pose.y))
+        costmap = self.planning.costmap(pose)
+        docked = True
+        try:
+            path = self._docking_path(costmap, base_xy)
+        except UnreachableError as error:
+            # No docking cell on the map yet (the floor near the target unseen): drive nearer and re-sense.
+            try:
+                path = approach_path(costmap, base_xy, self.target.xy).waypoints
+            except UnreachableError as no_approach:
+                self.fail("unreachable", f"{self.target} cannot be reached: {error}; {no_approach}")
+            docked = False
+        ahead = truncate_path(path, base_xy, self.target.xy, self.cfg)
+        self.final = docked and len(ahead) == len(path)
+        self.rest_length = 0.0 if len(ahead) == len(path) or not len(ahead) else path_length(path[len(ahead) - 1 :])
+        near = self.target.distance_xy(base_xy) <= self.cfg.focus_radius
+        # Facing the target near it keeps the camera on it; farther out the camera looks along the path.
+        face = self.target.xy if near or self.final else None
+        self.motion.follow(ahead, face=face, clearance=self.planning.clearance)
+        self.stats["plans"] += 1
+        self.cycle += 1
+
+    def _docking_path(self, costmap: Costmap, base_xy: tuple[float, float]) -> np.ndarray:
+        """The path to the docking point: one within `DOCKING_MARGIN_M` less than d_m first, so that a target
+        localized a little off still ends within the arrival distance, else one within d_m.
+
+        Raises:
+            UnreachableError: no docking point within d_m (see `plan_docking`).
+        """
+        radius = self.cfg.object_radius + CORRIDOR_SLACK_M
+        tight = dataclasses.replace(self.cfg, docking_distance=self.cfg.docking_distance - DOCKING_MARGIN_M)
+        for cfg in (tight, self.cfg):
+            try:
+                plan = plan_docking(
+                    costmap,
+                    base_xy,
+                    self.target.xy,
+                    cfg,
+                    radius,
+                    turn_clearance=TURN_CLEARANCE_M,
+                    sight_height=self.target.position[2] - costmap.grids.floor_height,
+                )
+            except UnreachableError:
+                if cfg is self.cfg:
+                    raise
+                continue
+            return plan.path.waypoints
+        raise AssertionError("unreachable: the loop returns or raises")
+
+    def _replan(self, why: str) -> None:
+        self.stats["replans"] += 1
+        self.feedback(f"replanning: {why}")
+        self._plan()
+
+    # ------------------------------------------------------------------ the camera
+    def _aim(self, pitch: float, force: bool = False) -> None:
+        """Tilt the wrist camera to `pitch` (deg below the horizon), unless it is about there already."""
+        if not force and self.pitch is not None and abs(pitch - self.pitch) <= REAIM_DEG:
+            return
+        self.settled_at = self.now() + move_arm(self.robot.arm, look_configuration(pitch))
+        self.pitch = pitch
+
+    def _verify_on_the_way(self) -> None:
+        """Focused verification within the focus radius: refine the target, or fail ``stale``."""
+        pose = self.motion.pose()
+        base_xy = (float(pose.x), float(pose.y))
+        if self.target.distance_xy(base_xy) > self.cfg.focus_radius:
+            self._aim(self.cfg.drive_pitch)
+            return
+        self._aim(pitch_towards(base_xy, self.target))
+        if not self.query:
+            return
+        sighting = self._new_sighting(count=3)
+        if sighting is None:
+            return
+        if sighting.found is not None:
+            self.misses = 0
+            moved = self._accept(sighting.found)
+            if moved > 0.1:  # the docking point was chosen for the old position
+                self._replan(f"target refined by {moved:.2f} m")
+        elif sighting.expected >= 2:
+            self.misses += 1
+            if self.misses >= MISSES_FOR_GONE:
+                self.stats["stale"] += 1
+                self.fail("stale", f"{self.target} is no longer there: not seen in frames that should show it")
+
+    def _new_sighting(self, count: int, since: float | None = None) -> Sighting | None:
+        """What the frames taken since the camera settled say, once per new frame (None: no new frame)."""
+        since = self.settled_at if since is None else since
+        newest = recent_image_ids(self.memory, since=since, count=1)
+        if not newest or newest[0] == self.checked_image:
+            return None
+        self.checked_image = newest[0]
+        return look_for(self.memory, self.localizer, self.query, self.target, since=since, count=count)
+
+    def _accept(self, found: Target) -> float:
+        """Take a verified detection as the target; fail ``stale`` when it is far from the cache.
+
+        Returns:
+            how far (m, floor plan) the target moved.
+        """
+        moved = found.distance_xy(self.target.xy)
+        self.target = found
+        self.write("target", found)
+        if moved > self.cfg.stale_distance:
+            self.stats["stale"] += 1
+            self.fail("stale", f"{self.query} seen {moved:.2f} m from where it was cached, at {found}")
+        return moved
+
+    # ------------------------------------------------------------------ at the docking point
+    def _start_docking(self) -> None:
+        self.phase = "dock"
+        self.look = 0
+        self.dock_misses = 0
+        self._next_look()
+
+    def _next_look(self) -> None:
+        """Turn and tilt for the current look at the target."""
+        adjustment = ADJUSTMENTS[self.look]
+        pose = self.motion.pose()
+        base_xy = (float(pose.x), float(pose.y))
+        tx, ty = self.target.xy
+        self.motion.turn(heading=math.atan2(ty - pose.y, tx - pose.x) + adjustment.yaw_offset)
+        self._aim(pitch_towards(base_xy, self.target) + adjustment.pitch_offset, force=True)
+        self.still_since: float | None = None
+
+    def _dock_poll(self) -> Status:
+        result = self.motion.step()
+        to_target = self.target.distance_xy(self._base_xy())
+        if result == MotionResult.RUNNING:
+            self.feedback(f"at the docking point, {to_target:.2f} m from the target: turning for look {self.look + 1}")
+            return Status.RUNNING
+        if not base_stopped(self.robot.base.velocity()):
+            self.robot.base.stop()
+            self.still_since = None
+            return Status.RUNNING
+        now = self.now()
+        if self.still_since is None:
+            self.still_since = now
+        if not self.query:
+            return self._arrived(to_target)
+        since = max(self.settled_at, self.still_since)
+        sighting = self._new_sighting(count=1, since=since)
+        if sighting is None:
+            if now - since > LOOK_PATIENCE_S:
+                return self._look_again("no new frame")
+            self.feedback(f"at the docking point: waiting for a still frame (look {self.look + 1})")
+            return Status.RUNNING
+        if sighting.found is None:
+            self.dock_misses += int(sighting.expected > 0)
+            return self._look_again("not seen")
+        self._accept(sighting.found)
+        to_target = self.target.distance_xy(self._base_xy())
+        if to_target > self.cfg.arrival_distance:
+            self.phase = "drive"
+            self._replan(f"target refined to {to_target:.2f} m away")
+            return Status.RUNNING
+        if not self._fully_visible(sighting.found):
+            return self._look_again("cut by the image border")
+        return self._arrived(to_target)
+
+    def _arrived(self, to_target: float) -> Status:
+        if to_target > self.cfg.arrival_distance:
+            self.fail("unreachable", f"stopped {to_target:.2f} m from {self.target}, beyond the arrival distance")
+        self.feedback(f"arrived: {to_target:.2f} m from {self.target}, in full view")
+        return Status.SUCCESS
+
+    def _look_again(self, why: str) -> Status:
+        self.look += 1
+        if self.look >= len(ADJUSTMENTS):
+            if self.dock_misses >= 2:
+                self.stats["stale"] += 1
+                self.fail("stale", f"{self.target} is not at the docking point's view ({why})")
+            self.fail("not_found", f"{self.target} never fully visible from the docking point ({why})")
+        self._next_look()
+        self.feedback(f"at the docking point: {why}, look {self.look + 1}/{len(ADJUSTMENTS)}")
+        return Status.RUNNING
+
+    def _fully_visible(self, found: Target) -> bool:
+        if found.box is None:
+            return False
+        image = self.memory.get_image(found.image_id)
+        frame = image.color if image.color is not None else image.depth
+        height, width = np.asarray(frame).shape[:2]
+        return box_fully_visible(found.box, width, height)
+
+    def _base_xy(self) -> tuple[float, float]:
+        pose = self.motion.pose()
+        return (float(pose.x), float(pose.y))
+
+    # ------------------------------------------------------------------ end
+    def stop_motion(self) -> None:
+        motion = getattr(self, "motion", None)
+        if motion is not None:
+            motion.stop()
+        else:
+            self.robot.base.stop()
+
+
+__all__ = ["Navigate"]

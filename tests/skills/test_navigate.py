@@ -1,0 +1,202 @@
+"""Navigate, ticked on the simulator: the robot drives to a docking point next to a target and checks on the way
+that the target is still there.
+
+Each test tells one story: a path found and followed, a corridor blocked by a crate the start view cannot see,
+a target a human moved during the approach, docking points checked against the true furniture and walls, a halt,
+and a target nobody can reach. The leaf sees only what the robot gives; the tests read the simulator's ground
+truth (true poses, the true furniture) only to score.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dream_bt.testing.leaf import LeafRun, tick_leaf
+from dream_bt.testing.sim import sim_session, true_base_pose, true_position
+from drivers.sim.geometry import Rect, pose_xyz_yaw
+from skills.config import NavigationConfig
+from skills.navigation.docking import plan_docking
+from skills.navigation.planner import PlanningMap
+from skills.observe import box_fully_visible
+from skills.session import SimSession
+from skills.target import Target
+
+NAVIGATE = '<Navigate query="{q}" target="{t}" error_code="{why}"/>'
+
+CORRIDOR = """
+name: corridor
+description: "a 6 x 3 m corridor; a crate blocks its lower half half-way; the target on a table at the far end"
+size: [6, 3]
+start: [0.9, 1.4, 180]
+furniture:
+  - {name: crate, type: counter, size: [0.6, 1.5, 0.9], pose: [3.0, 0.75, 0]}
+  - {name: table_1, type: table, size: [0.7, 0.9, 0.75], pose: [5.6, 1.5, 0]}
+objects:
+  - {name: orange, shape: sphere, size: [0.075], colour: orange, on: table_1, at: [5.4, 1.5]}
+human: {target: orange, mode: never}
+"""
+
+
+@pytest.fixture
+def corridor(tmp_path: Path) -> str:
+    """A corridor scene whose start faces away from a crate that blocks the straight way to the target."""
+    path = tmp_path / "corridor.yaml"
+    path.write_text(CORRIDOR)
+    return str(path)
+
+
+def _mapped(scene: str, query: str) -> tuple[SimSession, Target]:
+    """A session that has looked around from its start and localized `query`: (session, target)."""
+    session = sim_session(scene, seed=0, human="never")
+    assert tick_leaf("<LookAround/>", session, budget_s=40).status == "SUCCESS"
+    run = tick_leaf(f'<Localize query="{query}" target="{{t}}"/>', session)
+    assert run.status == "SUCCESS", run.message
+    return session, run.outputs["t"]
+
+
+@pytest.fixture(scope="module")
+def s1_mapped() -> tuple[SimSession, Target]:
+    """S1 after a look around from the start, with the blue mug localized (shared: the looks cost robot time)."""
+    return _mapped("S1", "blue mug")
+
+
+def _true_distance(session: SimSession, name: str) -> float:
+    base = true_base_pose(session)
+    return math.dist((base.x, base.y), true_position(session, name)[:2])
+
+
+def _speed(session: SimSession) -> float:
+    """The base's measured speed (m/s, and rad/s of its turn, whichever is larger)."""
+    velocity = session.robot.base.velocity()
+    return max(math.hypot(velocity.vx, velocity.vy), abs(velocity.wz))
+
+
+def test_a_path_is_found_and_followed_to_a_docking_point_with_the_target_in_full_view(
+    s1_mapped: tuple[SimSession, Target],
+) -> None:
+    session, target = s1_mapped
+
+    run = tick_leaf(NAVIGATE, session, inputs={"q": "blue mug", "t": target}, budget_s=60)
+
+    assert run.status == "SUCCESS", run.message
+    assert _true_distance(session, "blue mug") <= 1.0
+    seen = run.outputs["t"]
+    image = session.memory.get_image(seen.image_id)
+    assert image.depth is not None
+    height, width = image.depth.shape[:2]
+    assert seen.box is not None and box_fully_visible(seen.box, width, height)
+    assert _speed(session) < 0.02
+    assert _stats(run)["plans"] >= 2  # the receding horizon replanned on the way
+    assert any("m to go, replan" in line for line in run.feedback)
+
+
+def test_a_crate_the_start_view_cannot_see_is_driven_around(corridor: str) -> None:
+    # The robot starts facing away from the target, with nothing in its memory: the straight way is planned on
+    # what it sees as it goes, and the crate half-way makes it replan around it.
+    session = sim_session(corridor, seed=0, human="never")
+    run = tick_leaf(NAVIGATE, session, inputs={"q": "orange", "t": _literal(5.4, 1.5, 0.79)}, budget_s=60)
+
+    assert run.status == "SUCCESS", run.message
+    assert _true_distance(session, "orange") <= 1.0
+    stats = _stats(run)
+    assert stats["replans"] >= 3 and stats["blocked"] == 0
+
+
+def test_a_target_moved_during_the_approach_is_stale() -> None:
+    session, target = _mapped("S1", "blue mug")
+    # The test plays the human: once the robot has localized it, the mug goes to the other table.
+    session.sim.world.move_object("blue mug", pose_xyz_yaw(5.6, 5.2, 0.7975, 0.0), "table_2")
+
+    run = tick_leaf(NAVIGATE, session, inputs={"q": "blue mug", "t": target}, budget_s=60)
+
+    assert run.status == "FAILURE" and run.error_code == "stale", run.message
+    assert run.outputs["why"] == "stale"
+    assert _stats(run)["stale"] == 1
+    assert _true_distance(session, "blue mug") > 1.0  # it never got there
+
+
+def test_docking_points_are_never_inside_furniture_or_behind_a_wall(s1_mapped: tuple[SimSession, Target]) -> None:
+    # Planned from wherever the robot stands (the shared session may have driven already).
+    session, _ = s1_mapped
+    config = NavigationConfig()
+    planning = PlanningMap(session.memory, config)
+    base = session.robot.slam.base_pose()
+    costmap = planning.costmap(base)
+    rects = session.sim.world.obstacle_rects
+    checked = 0
+    for query in ("blue mug", "white mug", "cup", "lemon", "banana", "green bowl", "red pepper"):
+        run = tick_leaf(f'<Localize query="{query}" target="{{t}}"/>', session)
+        if run.status != "SUCCESS":
+            continue
+        target = run.outputs["t"]
+        try:
+            plan = plan_docking(
+                costmap, (base.x, base.y), target.xy, config, 0.25, turn_clearance=0.45, sight_height=target.position[2]
+            )
+        except ValueError:
+            continue  # no docking point on this map yet (the floor near it unseen): nothing to check
+        checked += 1
+        dock = (plan.pose.x, plan.pose.y)
+        truth = true_position(session, query)[:2]
+        assert math.dist(dock, target.xy) <= config.docking_distance
+        for rect in rects:
+            # The base's centre keeps its half width (0.25 m) from every true footprint, and the line of sight
+            # to the object crosses no wall (the furniture it stands on may be in the way of its last centimetres).
+            assert _distance_to_rect(dock, rect) >= 0.2, f"{query}: docking at {dock} is inside {rect.owner}"
+            if rect.owner.startswith("wall") or not rect.owner:
+                assert not _segment_hits(dock, truth, rect), f"{query}: docking at {dock} is behind a wall"
+    assert checked >= 2
+
+
+def test_halting_stops_the_base_within_one_tick(corridor: str) -> None:
+    session = sim_session(corridor, seed=0, human="never")
+    tree = f'<Fallback><Timeout msec="4000">{NAVIGATE}</Timeout><Sleep msec="100"/></Fallback>'
+
+    run = tick_leaf(tree, session, inputs={"q": "orange", "t": _literal(5.4, 1.5, 0.79)}, budget_s=10)
+
+    assert run.status == "SUCCESS"  # the Sleep after the halt: the runner did not stop the robot itself
+    assert run.robot_time_s < 5.0
+    before = true_base_pose(session)
+    session.step(0.1)
+    after = true_base_pose(session)
+    assert _speed(session) < 0.02
+    assert math.hypot(after.x - before.x, after.y - before.y) < 0.01
+
+
+def test_a_target_inside_furniture_is_unreachable_with_the_reason(corridor: str) -> None:
+    # A target given inside the crate: the robot drives until it sees the crate, then no free cell within d_m
+    # sees the target, and no cell brings it nearer.
+    session = sim_session(corridor, seed=0, human="never")
+
+    run = tick_leaf(NAVIGATE, session, inputs={"q": "", "t": _literal(3.0, 0.3, 0.5)}, budget_s=30)
+
+    assert run.status == "FAILURE" and run.error_code == "unreachable", run.message
+    assert "no_path" in run.message
+    assert run.outputs["why"] == "unreachable"
+
+
+def _literal(x: float, y: float, z: float) -> Target:
+    return Target.from_bt_string(f"{x};{y};{z}")
+
+
+def _stats(run: LeafRun) -> dict[str, int]:
+    stats: dict[str, int] = getattr(run.leaf, "stats")  # noqa: B009 - the leaf's type is BTNode
+    return stats
+
+
+def _distance_to_rect(point: tuple[float, float], rect: Rect) -> float:
+    """Metres from a point to an oriented rectangle (0 inside)."""
+    c, s = math.cos(rect.yaw), math.sin(rect.yaw)
+    dx, dy = point[0] - rect.cx, point[1] - rect.cy
+    lx, ly = abs(c * dx + s * dy) - rect.hx, abs(-s * dx + c * dy) - rect.hy
+    return math.hypot(max(lx, 0.0), max(ly, 0.0))
+
+
+def _segment_hits(a: tuple[float, float], b: tuple[float, float], rect: Rect) -> bool:
+    """Whether the segment a-b passes through an oriented rectangle (sampled every 2 cm)."""
+    n = max(int(math.dist(a, b) / 0.02), 2)
+    return any(_distance_to_rect((float(p[0]), float(p[1])), rect) == 0.0 for p in np.linspace(a, b, n))
