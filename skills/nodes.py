@@ -15,9 +15,11 @@ from typing import TYPE_CHECKING
 
 from dream_bt.nodes.base import BTNode
 from dream_bt.treemodel import NodeModel, PortModel
+from skills.leaves.explore import Explore
 from skills.leaves.localize import Localize
 from skills.leaves.look_around import LookAround
 from skills.leaves.navigate import Navigate
+from skills.leaves.reacquire import Reacquire
 
 if TYPE_CHECKING:
     from dream_bt.registry import NodeRegistry
@@ -36,44 +38,10 @@ def _target(direction: str, description: str) -> PortModel:
 
 
 #: The implemented skill leaves.
-LEAF_CLASSES: tuple[type[BTNode], ...] = (Localize, LookAround, Navigate)
+LEAF_CLASSES: tuple[type[BTNode], ...] = (Explore, Localize, LookAround, Navigate, Reacquire)
 
 #: The skill leaves still to come: their models, and why they cannot run yet.
 SKILL_MODELS: tuple[tuple[NodeModel, str], ...] = (
-    (
-        NodeModel(
-            "Explore",
-            "Action",
-            {
-                "query": _query("what the exploration looks for (biases the semantic value map)"),
-                "min_goal_distance": PortModel(
-                    "min_goal_distance", "input", "double", "0.85", "frontier goals at least this far (d_e, m)"
-                ),
-            },
-            "Drive to the best frontier of the recency and semantic value maps, then re-sense. SUCCESS when "
-            "the goal is reached, FAILURE when no frontier is left.",
-        ),
-        _NAVIGATION,
-    ),
-    (
-        NodeModel(
-            "Reacquire",
-            "Action",
-            {
-                "query": _query(),
-                "target": _target("inout", "the cached target; replaced by the new detection"),
-                "focus_radius": PortModel(
-                    "focus_radius", "input", "double", "2.0", "focused verification within this distance (m)"
-                ),
-                "stale_distance": PortModel(
-                    "stale_distance", "input", "double", "0.5", "a detection this far from the cache is new (m)"
-                ),
-            },
-            "Look around near the cached target and re-localize it after a human moved it. FAILURE when it is "
-            "not found nearby.",
-        ),
-        _LOCALIZER,
-    ),
     (
         NodeModel(
             "Pickup",
