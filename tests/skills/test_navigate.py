@@ -18,9 +18,13 @@ import pytest
 from dream_bt.testing.leaf import LeafRun, tick_leaf
 from dream_bt.testing.sim import sim_session, true_base_pose, true_position
 from drivers.sim.geometry import Rect, pose_xyz_yaw
+from memory.maps2d import GridMaps
 from skills.config import NavigationConfig
+from skills.navigation.approach import approach_path, pitch_towards
+from skills.navigation.astar import UnreachableError
+from skills.navigation.costmap import build_costmap
 from skills.navigation.docking import plan_docking
-from skills.navigation.planner import PlanningMap
+from skills.navigation.planner import PlanningMap, padded
 from skills.observe import box_fully_visible
 from skills.session import SimSession
 from skills.target import Target
@@ -200,3 +204,51 @@ def _segment_hits(a: tuple[float, float], b: tuple[float, float], rect: Rect) ->
     """Whether the segment a-b passes through an oriented rectangle (sampled every 2 cm)."""
     n = max(int(math.dist(a, b) / 0.02), 2)
     return any(_distance_to_rect((float(p[0]), float(p[1])), rect) == 0.0 for p in np.linspace(a, b, n))
+
+
+# ---------------------------------------------------------------------- the pure parts, without a robot
+def _open_grid(n: int = 60, wall_j: int | None = None) -> GridMaps:
+    """A 3 x 3 m grid at 5 cm, all floor seen free, with a wall across it at column `wall_j` (a gap at the top)."""
+    obstacle = np.zeros((n, n), bool)
+    if wall_j is not None:
+        obstacle[: n - 15, wall_j] = True
+    return GridMaps(
+        origin=np.zeros(2),
+        cell_size=0.05,
+        axes=np.eye(3)[:2],
+        up=np.array([0.0, 0.0, 1.0]),
+        floor_height=0.0,
+        obstacle=obstacle,
+        navigable=~obstacle,
+        frontier=np.zeros_like(obstacle),
+        unknown=np.zeros_like(obstacle),
+        max_height=np.where(obstacle, 1.0, np.nan),
+    )
+
+
+def test_the_camera_looks_down_at_a_table_top_target_and_up_at_a_high_shelf() -> None:
+    table = Target("cup", (2.0, 0.0, 0.8))
+    assert 5.0 < pitch_towards((1.2, 0.0), table) < 25.0  # near and a little below the camera
+    assert pitch_towards((0.0, 0.0), table) < pitch_towards((1.2, 0.0), table)  # farther: flatter
+    assert pitch_towards((1.5, 0.0), Target("box", (2.0, 0.0, 1.4))) < 0.0  # above the camera: looks up
+
+
+def test_an_unseen_docking_area_is_approached_towards_the_nearest_reachable_cell() -> None:
+    costmap = build_costmap(_open_grid(), half_width=0.25, footprint_margin=0.05)
+    path = approach_path(costmap, (0.5, 0.5), (10.0, 0.5))  # far beyond the grid: drive to its edge
+    assert path.waypoints[-1][0] > 2.5
+    with pytest.raises(UnreachableError) as error:
+        approach_path(costmap, (2.9, 0.5), (10.0, 0.5))  # already as near as the map allows
+    assert error.value.reason == "no_path"
+
+
+def test_the_grid_grows_to_hold_the_base_that_stands_outside_what_the_camera_saw() -> None:
+    grids = _open_grid(20)
+    grown = padded(grids, np.array([[-1.0, 0.5]]), 1.0)
+    assert grown.shape[0] > grids.shape[0] and grown.shape[1] >= grids.shape[1]
+    cell = grown.to_cell(np.array([[-1.0, 0.5, 0.0]]))[0]
+    assert (cell >= 0).all() and grown.unknown[cell[0], cell[1]]
+    # The old cells keep their place in the world.
+    assert np.allclose(
+        grown.to_world(grown.to_cell(np.array([[0.32, 0.33, 0.0]])))[0], grids.to_world(np.array([[6, 6]]))[0]
+    )
