@@ -239,7 +239,29 @@ _BENCH_COMMANDS = {
         "the localizer ablation",
         "Retrieval alone, + detector, + verifier on scripted tours of S1-S4 (Table III).",
     ),
+    "navigation": (
+        "dream_bt.app.cli",
+        "add_bench_navigation",
+        "run_bench_navigation",
+        "the navigation benchmark",
+        "The go-to task on S1-S4 with a relocated target (navigation success), and the A* time.",
+    ),
 }
+
+
+def add_bench_navigation(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``dream-bt bench navigation`` (``skills.bench.navigation``)."""
+    from skills.bench.navigation import add_bench_navigation_arguments
+
+    add_bench_navigation_arguments(parser)
+
+
+def run_bench_navigation(args: argparse.Namespace) -> int:
+    """``dream-bt bench navigation``, handed the engine's tree runner: the skills room may not import it itself."""
+    from dream_bt.testing.leaf import tick_leaf
+    from skills.bench.navigation import run_bench_navigation as run
+
+    return run(args, tick_leaf)
 
 
 def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
@@ -357,7 +379,9 @@ def _add_room_parsers(sub: _Subparsers, command: str | None) -> None:
             add(p)
         p.set_defaults(func=run)
 
-    p = sub.add_parser("bench", help="the paper's tables: memory (Table II), localizer (Table III)")
+    p = sub.add_parser(
+        "bench", help="the paper's tables: memory (Table II), localizer (Table III), navigation (Sec. IV)"
+    )
     bench = p.add_subparsers(dest="bench", metavar="BENCH", required=True)
     for name, (module, adder, runner, what, help_text) in _BENCH_COMMANDS.items():
         bp = bench.add_parser(name, help=help_text, description=help_text)

@@ -62,6 +62,16 @@ class Human:
             return not self._times_left
         return len(self.relocations) >= self.spec.count
 
+    def request(self, now: float) -> None:
+        """Ask for a relocation `spec.delay_s` from `now` (mode "on_request"; ignored in the other modes, when the
+        human is done, or while a request is pending).
+
+        Args:
+            now: the robot time of the request.
+        """
+        if self.spec.mode == "on_request" and not self.done and self._trigger is None:
+            self._trigger = now + self.spec.delay_s
+
     def update(self, now: float, visible: Callable[[NDArray[np.float64], int], bool]) -> Relocation | None:
         """Called at every camera frame with a test of whether a world point (of an instance) is in view.
 
@@ -77,6 +87,9 @@ class Human:
                 if self.first_seen is None:
                     self.first_seen = now
                 self._trigger = now + self.spec.delay_s
+            if self._trigger is None or now < self._trigger:
+                return None
+        elif self.spec.mode == "on_request":
             if self._trigger is None or now < self._trigger:
                 return None
         elif now < self._times_left[0]:

@@ -14,7 +14,7 @@ from drivers.interfaces import Pose2D
 FURNITURE_TYPES = ("table", "counter", "shelf", "chair")
 SHAPES = ("box", "cylinder", "sphere", "ellipsoid")
 CONTAINER_TYPES = ("bowl", "basket")
-HUMAN_MODES = ("after_seen", "at_times", "never")
+HUMAN_MODES = ("after_seen", "at_times", "on_request", "never")
 
 #: Named colours (RGB, 0..255) a scene may use instead of a triple.
 COLOURS: dict[str, tuple[int, int, int]] = {
@@ -114,7 +114,9 @@ class HumanSpec:
     Attributes:
         target: the object the human moves.
         mode: "after_seen" (relocate `delay_s` after the robot first sees the target, `count` times, each time
-            after it was seen again), "at_times" (at the robot times in `times`), or "never".
+            after it was seen again), "at_times" (at the robot times in `times`), "on_request" (`delay_s` after each
+            `Human.request`, at most `count` times: a benchmark asks after the robot first localized it), or
+            "never".
         surfaces: the furniture the human may put it on (empty: every table and counter).
     """
 
