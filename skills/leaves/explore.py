@@ -62,11 +62,13 @@ CHECK_EVERY = 5
 MIN_NEW_CELLS = 20
 """Known cells (5 cm) the memory must gain in a run for it to have seen something new (0.05 m²)."""
 
-AROUND_RADIUS = 1.5
-"""The disc around the base (m) whose floor must be partly known before the leaf heads for a frontier."""
+AROUND_RADIUS = 2.0
+"""The ring around the base, from `blind_radius` out to this (m), must be partly known before the leaf heads for
+a frontier."""
 
-KNOWN_AROUND = 0.25
-"""The part of that disc that must be known; less means a fresh start, and the leaf looks around first."""
+KNOWN_AROUND = 0.4
+"""The part of that ring that must be known; less means a fresh start, and the leaf looks around first (a forward
+view alone knows a sixth of it, a look-around most of it)."""
 
 MAX_BLOCKS = 3
 """Contacts or stalls in one run before the leaf gives up as ``blocked``."""
@@ -170,20 +172,23 @@ class Explore(SkillLeaf):
         return int((~np.asarray(grids.unknown, bool)).sum()) if len(self.memory) else 0
 
     def _map_around_base(self) -> bool:
-        """Whether the memory knows a good part (`KNOWN_AROUND`) of the floor within `AROUND_RADIUS` of the base;
-        if not (a fresh start), the leaf looks around where it stands before choosing a frontier."""
+        """Whether the memory knows a good part (`KNOWN_AROUND`) of the ring from `blind_radius` to
+        `AROUND_RADIUS` around the base (the floor the camera sees from here); if not (a fresh start, or a base
+        that only looked one way), the leaf looks around where it stands before choosing a frontier. The memory's
+        own grid is used: the planning grid opens the blind disc around the base, which would count as known."""
         if not len(self.memory):
             return False
         pose = self.motion.pose()
-        costmap = self.planner.costmap(pose)
-        ci, cj = costmap.cell_of((pose.x, pose.y))
-        k = math.ceil(AROUND_RADIUS / costmap.grids.cell_size)
+        grids = self.memory.grid_maps(PLAN_CELL_SIZE)
+        centre = grids.to_cell(np.array([[pose.x, pose.y, grids.floor_height]]))[0]
+        k = math.ceil(AROUND_RADIUS / grids.cell_size)
         di, dj = np.mgrid[-k : k + 1, -k : k + 1]
-        disc = np.hypot(di, dj) <= k
-        ii, jj = ci + di[disc], cj + dj[disc]
-        inside = (ii >= 0) & (ii < costmap.shape[0]) & (jj >= 0) & (jj < costmap.shape[1])
-        known = ~np.asarray(costmap.grids.unknown, bool)[ii[inside], jj[inside]]
-        return bool(known.sum() >= KNOWN_AROUND * disc.sum())
+        r = np.hypot(di, dj) * grids.cell_size
+        ring = (r <= AROUND_RADIUS) & (r >= self.nav.blind_radius)
+        ii, jj = centre[0] + di[ring], centre[1] + dj[ring]
+        inside = (ii >= 0) & (ii < grids.shape[0]) & (jj >= 0) & (jj < grids.shape[1])
+        known = ~np.asarray(grids.unknown, bool)[ii[inside], jj[inside]]
+        return bool(known.sum() >= KNOWN_AROUND * ring.sum())
 
     def _excluded(self, xy: tuple[float, float]) -> bool:
         return any(math.dist(xy, bad) < EXCLUSION_RADIUS for bad in self.failed_goals)
