@@ -12,7 +12,9 @@ of the target with a free line of sight to it, the lowest path cost first, room 
 and A*'s path there, of which the base follows the first `horizon_waypoints` (`truncate_path`; no truncation once
 within d_m) before it re-senses and replans. It also replans when the rest of the path crosses a newly seen
 obstacle, and after a contact or a stall (``blocked`` after `MAX_BLOCKED` in a row). A goal the map cannot reach
-fails ``unreachable`` with the planner's reason.
+fails ``unreachable`` with the planner's reason. While no docking cell exists yet (the floor near a far target
+not yet seen: unknown cells are not navigable) the horizon drives towards the reachable cell nearest to the target
+and re-senses (`skills.navigation.approach.approach_path`); ``unreachable`` once no cell brings the base nearer.
 
 Within `focus_radius` of the target the base faces it and the wrist camera tilts towards it, and every new frame
 is checked (focused verification): a verified detection within `stale_distance` refines the target (written back
@@ -35,6 +37,7 @@ import numpy as np
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import Status
+from drivers.robot.model import FOOTPRINT_M
 from skills.base_motion import BaseMotion, FollowConfig, MotionResult
 from skills.camera_view import look_configuration, move_arm
 from skills.leaf import SkillLeaf, config_port, target_port
@@ -44,7 +47,7 @@ from skills.navigation.costmap import Costmap
 from skills.navigation.docking import plan_docking
 from skills.navigation.horizon import path_length, truncate_path
 from skills.navigation.planner import PlanningMap
-from skills.observe import Sighting, box_fully_visible, look_for, recent_image_ids
+from skills.observe import Sighting, box_fully_visible, expected_in_view, look_for, recent_image_ids
 from skills.target import Target
 
 MAP_WAIT_S = 2.0
@@ -61,6 +64,9 @@ REAIM_DEG = 4.0
 
 MISSES_FOR_GONE = 2
 """Focused checks in a row without the target, each with >= 2 frames that should have shown it: it is gone."""
+
+EDGE_FRACTION = 0.15
+"""A frame counts as one that should show the target when it projects this fraction of the width off the border."""
 
 LOOK_PATIENCE_S = 2.0
 """How long one look at the docking pose waits for a frame taken after the base stopped (robot s)."""
@@ -141,6 +147,7 @@ class Navigate(SkillLeaf):
         if result == MotionResult.BLOCKED:
             self.stats["blocked"] += 1
             self.blocked_in_row += 1
+            self._mark_contact()
             if self.blocked_in_row >= MAX_BLOCKED:
                 self.fail("blocked", f"blocked {self.blocked_in_row} times in a row: {self.motion.blocked_reason}")
             self._replan(f"blocked ({self.motion.blocked_reason})")
@@ -177,10 +184,10 @@ class Navigate(SkillLeaf):
         ahead = truncate_path(path, base_xy, self.target.xy, self.cfg)
         self.final = docked and len(ahead) == len(path)
         self.rest_length = 0.0 if len(ahead) == len(path) or not len(ahead) else path_length(path[len(ahead) - 1 :])
-        near = self.target.distance_xy(base_xy) <= self.cfg.focus_radius
-        # Facing the target near it keeps the camera on it; farther out the camera looks along the path.
-        face = self.target.xy if near or self.final else None
-        self.motion.follow(ahead, face=face, clearance=self.planning.clearance)
+        # The base heads along the path, narrow side first: the inflation is its half width, and a base driven
+        # sideways (facing the target) swings its 0.37 m half length into the furniture. It turns to the target
+        # at the docking cell, chosen with room to turn.
+        self.motion.follow(ahead, clearance=self.planning.clearance)
         self.stats["plans"] += 1
         self.cycle += 1
 
@@ -210,6 +217,25 @@ class Navigate(SkillLeaf):
                 continue
             return plan.path.waypoints
         raise AssertionError("unreachable: the loop returns or raises")
+
+    def _mark_contact(self) -> None:
+        """After a contact, put an obstacle where the base's edge met it, so the replan goes around what the map
+        did not show (a table's thin edge, a leg): the edge of the footprint in the direction it was driving."""
+        if self.motion.blocked_reason.startswith("no progress"):
+            return  # a stall, not a contact
+        pose = self.motion.pose()
+        pts = self.motion.waypoints[self.motion.index :]
+        if not len(pts):
+            return
+        dx, dy = float(pts[0][0] - pose.x), float(pts[0][1] - pose.y)
+        norm = math.hypot(dx, dy)
+        if norm < 1e-6:
+            return
+        dx, dy = dx / norm, dy / norm
+        # How far the rectangle reaches in that direction (its support function), then just beyond.
+        rel = math.atan2(dy, dx) - pose.theta
+        reach = abs(math.cos(rel)) * FOOTPRINT_M[0] / 2 + abs(math.sin(rel)) * FOOTPRINT_M[1] / 2 + 0.05
+        self.planning.mark_contact(pose.x + reach * dx, pose.y + reach * dy)
 
     def _replan(self, why: str) -> None:
         self.stats["replans"] += 1
@@ -242,11 +268,22 @@ class Navigate(SkillLeaf):
             moved = self._accept(sighting.found)
             if moved > 0.1:  # the docking point was chosen for the old position
                 self._replan(f"target refined by {moved:.2f} m")
-        elif sighting.expected >= 2:
+        elif self._expected(sighting) >= 2:
             self.misses += 1
             if self.misses >= MISSES_FOR_GONE:
                 self.stats["stale"] += 1
                 self.fail("stale", f"{self.target} is no longer there: not seen in frames that should show it")
+
+    def _expected(self, sighting: Sighting) -> int:
+        """How many of the sighting's frames should have shown the target well inside the image: an object cut
+        by the border (or at its edge) is often not verified, which says nothing about whether it is there."""
+        point = np.asarray(self.target.position, np.float64)
+        count = 0
+        for image_id in sighting.images:
+            depth = self.memory.get_image(image_id).depth
+            width = depth.shape[1] if depth is not None else 0
+            count += expected_in_view(self.memory, image_id, point, margin_px=EDGE_FRACTION * width)
+        return count
 
     def _new_sighting(self, count: int, since: float | None = None) -> Sighting | None:
         """What the frames taken since the camera settled say, once per new frame (None: no new frame)."""
@@ -311,7 +348,7 @@ class Navigate(SkillLeaf):
             self.feedback(f"at the docking point: waiting for a still frame (look {self.look + 1})")
             return Status.RUNNING
         if sighting.found is None:
-            self.dock_misses += int(sighting.expected > 0)
+            self.dock_misses += int(self._expected(sighting) > 0)
             return self._look_again("not seen")
         self._accept(sighting.found)
         to_target = self.target.distance_xy(self._base_xy())

@@ -35,6 +35,10 @@ CAMERA_AHEAD_M = 0.3
 """How far ahead of the base's centre the wrist camera is in its viewing poses (0.21 to 0.34 m in the model)."""
 
 
+CONTACT_RADIUS_M = 0.1
+"""Radius of the obstacle a contact leaves in the planning grid (the bumper's uncertainty about where it hit)."""
+
+
 def trail_points(memory: Any, base: Pose2D | None) -> np.ndarray:
     """(n, 2) places the base has stood: now, and behind the camera of every stored observation."""
     points = [] if base is None else [(base.x, base.y)]
@@ -133,6 +137,12 @@ class PlanningMap:
     cell_size: float = PLAN_CELL_SIZE
     half_width: float = FOOTPRINT_M[1] / 2
     _cached: tuple[Any, Costmap] | None = field(default=None, repr=False)
+    #: Points (x, y) where the base touched something the map does not show (a bumper layer, as Nav2's).
+    contacts: list[tuple[float, float]] = field(default_factory=list)
+
+    def mark_contact(self, x: float, y: float) -> None:
+        """Remember an obstacle the base touched at (x, y): an obstacle cell there from now on."""
+        self.contacts.append((float(x), float(y)))
 
     def costmap(self, base: Pose2D | None = None) -> Costmap:
         """The planning grid now, with the trail of the base (and its pose `base`) free.
@@ -141,7 +151,7 @@ class PlanningMap:
             ValueError: the memory's maps are not in the x-y plane (see `build_costmap`).
         """
         here = None if base is None else (round(base.x / self.cell_size), round(base.y / self.cell_size))
-        key = (*self._memory_key(), here)
+        key = (*self._memory_key(), here, len(self.contacts))
         if self._cached is not None and self._cached[0] == key:
             return self._cached[1]
         trail = trail_points(self.memory, base)
@@ -153,6 +163,10 @@ class PlanningMap:
             self.config.blind_radius,
             base,
         )
+        if self.contacts:
+            xyz = np.column_stack([np.asarray(self.contacts), np.full(len(self.contacts), grids.floor_height)])
+            touched = _near(grids, grids.to_cell(xyz), CONTACT_RADIUS_M)
+            grids = replace(grids, obstacle=grids.obstacle | touched, navigable=grids.navigable & ~touched)
         cfg = self.config
         costmap = build_costmap(
             grids,
@@ -167,7 +181,11 @@ class PlanningMap:
     def current(self) -> Costmap:
         """The last grid built while the memory has not changed since (whatever base pose it opened), else the
         grid without a base pose: the clearance and path checks of every tick then reuse the plan's grid."""
-        if self._cached is not None and self._cached[0][:2] == self._memory_key():
+        if (
+            self._cached is not None
+            and self._cached[0][:2] == self._memory_key()
+            and (self._cached[0][3] == len(self.contacts))
+        ):
             return self._cached[1]
         return self.costmap()
 

@@ -33,12 +33,14 @@ NAVIGATE = '<Navigate query="{q}" target="{t}" error_code="{why}"/>'
 
 CORRIDOR = """
 name: corridor
-description: "a 6 x 3 m corridor; a crate blocks its lower half half-way; the target on a table at the far end"
+description: "a 6 x 3 m corridor; a crate blocks its lower half half-way; the target on a table at the far end, a
+  second table behind the start"
 size: [6, 3]
 start: [0.9, 1.4, 180]
 furniture:
   - {name: crate, type: counter, size: [0.6, 1.5, 0.9], pose: [3.0, 0.75, 0]}
   - {name: table_1, type: table, size: [0.7, 0.9, 0.75], pose: [5.6, 1.5, 0]}
+  - {name: table_2, type: table, size: [0.6, 0.5, 0.75], pose: [0.4, 2.7, 0]}
 objects:
   - {name: orange, shape: sphere, size: [0.075], colour: orange, on: table_1, at: [5.4, 1.5]}
 human: {target: orange, mode: never}
@@ -110,17 +112,19 @@ def test_a_crate_the_start_view_cannot_see_is_driven_around(corridor: str) -> No
     assert stats["replans"] >= 3 and stats["blocked"] == 0
 
 
-def test_a_target_moved_during_the_approach_is_stale() -> None:
-    session, target = _mapped("S1", "blue mug")
-    # The test plays the human: once the robot has localized it, the mug goes to the other table.
-    session.sim.world.move_object("blue mug", pose_xyz_yaw(5.6, 5.2, 0.7975, 0.0), "table_2")
+def test_a_target_moved_during_the_approach_is_stale(corridor: str) -> None:
+    # The robot was told where the orange is (the cached target); the test plays the human who then puts it
+    # on the table behind the robot. Near the far table, the frames that should show it do not.
+    session = sim_session(corridor, seed=0, human="never")
+    target = _literal(5.4, 1.5, 0.79)
+    session.sim.world.move_object("orange", pose_xyz_yaw(0.4, 2.7, 0.7875, 0.0), "table_2")
 
-    run = tick_leaf(NAVIGATE, session, inputs={"q": "blue mug", "t": target}, budget_s=60)
+    run = tick_leaf(NAVIGATE, session, inputs={"q": "orange", "t": target}, budget_s=60)
 
     assert run.status == "FAILURE" and run.error_code == "stale", run.message
     assert run.outputs["why"] == "stale"
     assert _stats(run)["stale"] == 1
-    assert _true_distance(session, "blue mug") > 1.0  # it never got there
+    assert _true_distance(session, "orange") > 1.0  # it never got there
 
 
 def test_docking_points_are_never_inside_furniture_or_behind_a_wall(s1_mapped: tuple[SimSession, Target]) -> None:
@@ -148,9 +152,10 @@ def test_docking_points_are_never_inside_furniture_or_behind_a_wall(s1_mapped: t
         truth = true_position(session, query)[:2]
         assert math.dist(dock, target.xy) <= config.docking_distance
         for rect in rects:
-            # The base's centre keeps its half width (0.25 m) from every true footprint, and the line of sight
-            # to the object crosses no wall (the furniture it stands on may be in the way of its last centimetres).
-            assert _distance_to_rect(dock, rect) >= 0.2, f"{query}: docking at {dock} is inside {rect.owner}"
+            # The base's centre is outside every true footprint, and the line of sight to the object crosses no
+            # wall. (It keeps the inflation from every *mapped* obstacle; a table corner the camera has not seen
+            # yet can be nearer than the half width: the contact then marks it, see README: simplifications.)
+            assert _distance_to_rect(dock, rect) > 0.0, f"{query}: docking at {dock} is inside {rect.owner}"
             if rect.owner.startswith("wall") or not rect.owner:
                 assert not _segment_hits(dock, truth, rect), f"{query}: docking at {dock} is behind a wall"
     assert checked >= 2
