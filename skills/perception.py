@@ -74,9 +74,13 @@ class SimPerception:
         """
         for update in self.sim.robot.slam.poll_updates():
             self.memory.apply_pose_graph_update(update.poses)
-        frame = self.sim.robot.camera.latest_frame()
-        if frame.frame_id == self.last_frame_id or not is_slam_frame(self.sim, frame):
+        # The frame is rendered only when it will be integrated: two camera frames in three are not SLAM's.
+        newest = self.sim.latest_frame_id()
+        if newest is None or newest == self.last_frame_id or newest % self.sim.cfg.slam_every_n_frames:
+            if newest is None:
+                self.sim.robot.camera.latest_frame()  # raises the camera's own SensorDropout, as before
             return None
+        frame = self.sim.robot.camera.latest_frame()
         integrate_frame(self.sim, self.memory, self.encoder, self.frames, frame)
         self.last_frame_id = frame.frame_id
         self.integrated += 1

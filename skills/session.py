@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 from PIL import Image
 
 from drivers.interfaces import Robot
@@ -72,6 +73,9 @@ class SimSession:
             ValueError: a start pose that collides, or other bad settings.
             ModelFolderError: the text encoder's model folder is missing.
         """
+        # The memory's feature merge works in small chunks that stay in cache: torch's intra-op threads only add
+        # contention there (4x slower on 2 busy cores), and the text encoder runs once per query.
+        torch.set_num_threads(1)
         overrides: dict[str, Any] = {"width": width, "height": height}
         if human is not None:
             overrides["human"] = human

@@ -588,6 +588,17 @@ class Simulator:
             self._rendered.popitem(last=False)
         return r, depth
 
+    def latest_frame_id(self) -> int | None:
+        """The id of the frame `latest_frame` would return, without rendering it (None: it would raise)."""
+        for fid in reversed(self._captures):
+            cap = self._captures[fid]
+            if cap.dropped:
+                continue
+            if self.time - cap.stamp > self.cfg.stream_timeout_s:
+                return None
+            return fid
+        return None
+
     def latest_frame(self) -> RGBDFrame:
         """The newest kept frame that was not dropped (see `SimCamera.latest_frame`)."""
         for fid in reversed(self._captures):

@@ -150,8 +150,9 @@ class SimImageEncoder:
         padded = np.zeros((gh * p, gw * p), np.int64)
         padded[:h, :w] = inst
         cells = padded.reshape(gh, p, gw, p).transpose(0, 2, 1, 3).reshape(gh * gw, p * p)
-        counts = np.zeros((gh * gw, n_ids), np.int32)
-        np.add.at(counts, (np.repeat(np.arange(gh * gw), p * p), cells.reshape(-1)), 1)
+        # one bincount over (patch, id) pairs: the same counts as np.add.at, an order of magnitude faster
+        flat = np.repeat(np.arange(gh * gw) * n_ids, p * p) + cells.reshape(-1)
+        counts = np.bincount(flat, minlength=gh * gw * n_ids).reshape(gh * gw, n_ids)
         counts[:, 0] = 0  # nothing hit: only when nothing else is in the patch
         return np.argmax(counts, axis=1).reshape(gh, gw)
 
