@@ -3,15 +3,18 @@
 From a `GridMaps` (DREAM Sec. III-B: obstacle / navigable / frontier cells) this builds what A* and Dijkstra
 search on:
 
-* lethal cells: every cell whose centre lies within the inflation radius r = half width + footprint margin of an
-  obstacle cell's centre (`scipy.ndimage.distance_transform_edt`), so the base's centre can go anywhere else;
+* lethal cells: every cell whose centre lies within the base's half width r (its inscribed radius) of an obstacle
+  cell's centre (`scipy.ndimage.distance_transform_edt`), so the base's centre can go anywhere else; the cells
+  within the footprint margin beyond, r < d <= r + margin, are free but cost `margin_cost` extra (Nav2's
+  inscribed / inflated split): a path keeps the margin wherever the room allows one, and a 0.62 m passage, which
+  the 0.50 m base clears by 6 cm a side, stays open;
 * closed cells: unknown cells (nothing observed there, so nothing says the floor is free) are not traversed by
   paths; frontier cells are unknown too, so a planner may open the one it aims at (`Costmap.goal_ok`);
 * the cost of entering a free navigable cell, an integer because tcod searches integer graphs:
 
-      cost = base_cost + round(clearance_weight * exp(-(d - r) / clearance_decay))
+      cost = base_cost + round(clearance_weight * exp(-(d - r - margin) / clearance_decay))
 
-  with d the distance (m) from the cell's centre to the nearest obstacle cell's centre. Right at the inflation
+  with d the distance (m) from the cell's centre to the nearest obstacle cell's centre. Right at the margin's
   edge a cell costs base_cost + clearance_weight, and the extra cost halves every 0.69 * clearance_decay metres,
   so a path takes a detour of a few cells to stay off furniture when the room allows one (Nav2's inflation layer
   uses the same exponential decay), yet still squeezes through a narrow door when that is the only way.
@@ -44,7 +47,8 @@ class Costmap:
         cost: (ni, nj) int32 cost of entering each cell; 0 where a path may not go (lethal or unknown).
         lethal: (ni, nj) bool, obstacle cells and the cells within `inflation_radius` of one.
         clearance: (ni, nj) metres from each cell's centre to the nearest obstacle cell's centre (inf: none).
-        inflation_radius: r in metres.
+        inflation_radius: r in metres, the base's half width (the lethal radius).
+        margin: the footprint margin beyond r (m), free at a high cost.
         base_cost: the cost of a free cell far from every obstacle (the minimum of `cost` where positive).
     """
 
@@ -54,6 +58,7 @@ class Costmap:
     clearance: np.ndarray
     inflation_radius: float
     base_cost: int
+    margin: float = 0.0
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -93,16 +98,19 @@ def build_costmap(
     clearance_weight: int = 40,
     clearance_decay: float = 0.3,
     base_cost: int = 10,
+    margin_cost: int = 200,
 ) -> Costmap:
     """The planning grid of `grids` for a base of the given half width.
 
     Args:
         grids: the obstacle / navigable / frontier maps.
         half_width: half the base's width (m); the base turns in place, so its centre keeps this far off.
-        footprint_margin: extra inflation (m), `NavigationConfig.footprint_margin`.
+        footprint_margin: the margin (m) beyond the half width that paths keep where they can
+            (`NavigationConfig.footprint_margin`).
         clearance_weight: the extra cost of a free cell at the inflation edge (see the module's formula).
         clearance_decay: metres over which that extra cost falls by a factor e.
         base_cost: cost of a free cell far from obstacles (>= 1; larger values give the decay finer steps).
+        margin_cost: the extra cost of a cell within the margin (a step there costs as much as ~20 free ones).
 
     Raises:
         ValueError: the grid's plane is not the world's x-y plane, or a parameter is out of range.
@@ -115,7 +123,8 @@ def build_costmap(
             f"and clearance_weight >= 0; got {half_width}, {footprint_margin}, {clearance_decay}, {base_cost}, "
             f"{clearance_weight}"
         )
-    radius = float(half_width + footprint_margin)
+    radius = float(half_width)
+    margin = float(footprint_margin)
     obstacle = np.asarray(grids.obstacle, bool)
     if obstacle.any():
         clearance = np.asarray(distance_transform_edt(~obstacle), np.float64) * grids.cell_size
@@ -125,9 +134,10 @@ def build_costmap(
     # The tolerance keeps a cell exactly r away lethal despite rounding (3 * 0.1 m is 0.30000000000000004).
     lethal = obstacle | (clearance <= radius + 1e-9)
     free = np.asarray(grids.navigable, bool) & ~lethal
-    extra = np.rint(clearance_weight * np.exp(-(np.minimum(clearance, 1e6) - radius) / clearance_decay))
+    extra = np.rint(clearance_weight * np.exp(-(np.minimum(clearance, 1e6) - radius - margin) / clearance_decay))
+    extra = np.where(clearance <= radius + margin + 1e-9, margin_cost, np.minimum(extra, clearance_weight))
     cost = np.where(free, base_cost + extra, 0).astype(np.int32)
-    return Costmap(grids, cost, lethal, clearance, radius, int(base_cost))
+    return Costmap(grids, cost, lethal, clearance, radius, int(base_cost), margin)
 
 
 __all__ = ["CARDINAL_COST", "DIAGONAL_COST", "Costmap", "build_costmap"]

@@ -103,6 +103,19 @@ def test_the_path_keeps_clear_of_a_pillar_when_the_room_allows_it() -> None:
     assert clearance_along(flat, plan_path(flat, start, goal).waypoints) < planned
 
 
+def test_a_passage_the_base_clears_by_centimetres_stays_open_and_paths_keep_the_margin_elsewhere() -> None:
+    obstacle = np.zeros((40, 40), bool)
+    obstacle[20, :] = True
+    obstacle[20, 4:10] = False  # a wall at x = 2.05 with a 0.6 m gap in y: the 0.5 m wide base fits
+    costmap = costmap_of(obstacle)
+    path = plan_path(costmap, (1.0, 0.7), (3.0, 0.7))
+    through = [int(j) for i, j in path.cells if i == 20]
+    assert through and all(4 <= j < 10 for j in through)
+    # cells within the margin (r < d <= r + 0.05 m) are free but dear, so the open room keeps them out of paths
+    assert costmap.cost[costmap.cell_of((1.75, 2.0))] > 10 * costmap.base_cost
+    assert not costmap.lethal[costmap.cell_of((1.75, 2.0))]
+
+
 def test_a_corridor_narrower_than_the_base_is_unreachable_and_says_why() -> None:
     obstacle = np.zeros((40, 40), bool)
     obstacle[20, :] = True
@@ -125,12 +138,12 @@ def test_a_start_inside_the_inflation_escapes_to_the_nearest_free_cell_first() -
     obstacle = np.zeros((40, 40), bool)
     obstacle[:, 20] = True  # a sideboard along x at y = 2.05
     costmap = costmap_of(obstacle)
-    start = (1.05, 1.95)  # 0.1 m from it: three cells deep in r = 0.3 m, every neighbour closed as well
-    assert costmap.lethal[costmap.cell_of(start)] and costmap.lethal[costmap.cell_of((1.05, 1.75))]
+    start = (1.05, 1.95)  # 0.1 m from it: two cells deep in r = 0.25 m, every neighbour closed as well
+    assert costmap.lethal[costmap.cell_of(start)] and costmap.lethal[costmap.cell_of((1.05, 1.85))]
     path = plan_path(costmap, start, (3.0, 0.5))
 
     first_free = next(k for k, (i, j) in enumerate(path.cells) if costmap.traversable[i, j])
-    assert first_free == 3  # straight away from the sideboard to the first free cell, not across the room
+    assert first_free == 2  # straight away from the sideboard to the first free cell, not across the room
     assert all(costmap.traversable[i, j] for i, j in path.cells[first_free:])
     assert np.allclose(path.waypoints[-1], (3.0, 0.5))
 
