@@ -4,7 +4,8 @@
   runs). The runner, or the benchmark, writes the object's name to the root blackboard as {object}.
   The subtrees are those of the pick-and-place task, included rather than copied so that both tasks always
   navigate the same way:
-    - AcquireTarget: the memory first (Localize); if it does not know, explore frontiers until it does.
+    - AcquireTarget: the memory first (Localize); if it does not know, look around and ask again; then explore
+      frontiers until it does.
     - ApproachTarget: navigate to a docking point; when the target is not where memory said (a human moved
       it), Reacquire it nearby, or explore again, then navigate again.
   SUCCESS leaves the base stopped at a docking point facing the object, {object_target} the last verified target.

@@ -3,7 +3,8 @@
   Pick and place, as the DREAM paper runs it: Navigate, Pickup, Navigate, Place.
   The runner writes the parsed instruction to the root blackboard: {pick} and {place}.
   Recovery is tree structure (Nav2 style):
-    - AcquireTarget: the memory first (Localize); if it does not know, explore frontiers until it does.
+    - AcquireTarget: the memory first (Localize); if it does not know, look around where the robot stands and ask
+      again; then explore frontiers until it does.
     - ApproachTarget: navigate to a docking point; when the target is not where memory said (a human moved
       it), Reacquire it nearby, or explore again, then navigate again.
     - a failed Pickup or Place is followed by Reacquire and a new approach.
@@ -46,6 +47,10 @@
   <BehaviorTree ID="AcquireTarget">
     <Fallback name="acquire">
       <Localize name="localize" query="{query}" target="{target}"/>
+      <Sequence name="look_first">
+        <LookAround name="look_around"/>
+        <Localize name="localize_after_look" query="{query}" target="{target}"/>
+      </Sequence>
       <RetryUntilSuccessful name="explore_until_found" num_attempts="12">
         <Sequence name="explore_step">
           <Explore name="explore" query="{query}" min_goal_distance="0.85"/>

@@ -82,6 +82,15 @@ trees:
           name: localize
           query: '{query}'
           target: '{target}'
+      - Sequence:
+          name: look_first
+          children:
+          - LookAround:
+              name: look_around
+          - Localize:
+              name: localize_after_look
+              query: '{query}'
+              target: '{target}'
       - RetryUntilSuccessful:
           name: explore_until_found
           num_attempts: '12'

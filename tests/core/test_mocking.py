@@ -22,7 +22,7 @@ def everything_succeeds(**overrides: str) -> list[dict[str, str]]:
     the container's approach, and each instance plays its own copy of the pattern.
     """
     rules = [{"name": name, "with": "ScriptedStatus", "pattern": pattern} for name, pattern in overrides.items()]
-    for skill in ("Localize", "Explore", "Navigate", "Reacquire", "Pickup", "Place"):
+    for skill in ("Localize", "LookAround", "Explore", "Navigate", "Reacquire", "Pickup", "Place"):
         rules.append({"type": skill, "with": "ScriptedStatus", "pattern": "S"})
     return rules
 
@@ -35,22 +35,26 @@ def test_the_happy_path_is_navigate_pickup_navigate_place(repo_root: Path) -> No
     assert final.blackboard["ticks_navigate"] == 2
     assert final.blackboard["ticks_pickup"] == 1
     assert final.blackboard["ticks_place"] == 1
-    for unused in ("ticks_explore", "ticks_reacquire", "ticks_reacquire_object", "ticks_reacquire_container"):
+    for unused in ("ticks_look_around", "ticks_explore", "ticks_reacquire", "ticks_reacquire_object"):
         assert unused not in final.blackboard
 
 
 def test_not_in_memory_explores_until_found(repo_root: Path) -> None:
-    records = run(repo_root, everything_succeeds(localize="FS", localize_after_explore="FFS"))
+    records = run(repo_root, everything_succeeds(localize="FS", localize_after_look="F", localize_after_explore="FFS"))
     final = records[-1]
     assert final.root == "SUCCESS"
-    # Neither the object nor the container is in memory: each is found after three explore steps.
+    # Neither the object nor the container is in memory, nor in view where the robot stands: each is found after
+    # a look around and three explore steps.
     assert final.blackboard["ticks_localize"] == 2
+    assert final.blackboard["ticks_look_around"] == 2
     assert final.blackboard["ticks_explore"] == 6
     assert final.blackboard["ticks_localize_after_explore"] == 6
 
 
 def test_exploring_in_vain_fails_the_task(repo_root: Path) -> None:
-    records = run(repo_root, everything_succeeds(localize="F", localize_after_explore="F"), ticks=40)
+    records = run(
+        repo_root, everything_succeeds(localize="F", localize_after_look="F", localize_after_explore="F"), ticks=40
+    )
     assert records[-1].root == "FAILURE"
     assert records[-1].blackboard["ticks_explore"] == 12  # num_attempts of explore_until_found
     assert "ticks_navigate" not in records[-1].blackboard
@@ -114,6 +118,7 @@ def test_running_leaves_take_ticks_and_keep_the_tree_running(repo_root: Path) ->
 def test_always_success_and_failure_replacements(repo_root: Path) -> None:
     rules = [{"type": "Pickup", "with": "AlwaysFailure"}]
     rules += [{"type": t, "with": "AlwaysSuccess"} for t in ("Localize", "Explore", "Navigate", "Reacquire", "Place")]
+    rules += [{"type": "LookAround", "with": "AlwaysSuccess"}]
     records = tick_trace(repo_root / "trees/pick_and_place.xml", ticks=40, mock=rules)
     assert records[-1].root == "FAILURE"
     assert records[-1].statuses["pickup"] == "IDLE"
