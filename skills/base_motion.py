@@ -15,7 +15,9 @@ is clear (`turn_clearance`); elsewhere it keeps its heading and finishes the tur
 end.
 
 A contact (`CollisionStop`), or no progress for `stall_time` seconds, ends the motion as BLOCKED so the leaf can
-replan.
+replan. After a contact the base first backs off (Nav2's BackUp recovery): it reverses its last command, slowly,
+for `backoff_time`, so the replan starts from a pose that is not touching anything; `contact_pose` keeps where the
+contact was. A second contact while backing off ends the back-off at once.
 """
 
 from __future__ import annotations
@@ -56,6 +58,8 @@ class FollowConfig:
         heading_tolerance: a turn is done within this angle (rad).
         turn_gain: rad/s of turn rate per rad of heading error.
         stall_time: seconds without 2 cm of progress before the motion is BLOCKED.
+        backoff_time: seconds of reversing after a contact (0: none).
+        backoff_speed: the back-off's speed (m/s); its turn rate is limited to 2 rad/s per m/s of it.
     """
 
     cruise_speed: float = 0.5
@@ -67,6 +71,8 @@ class FollowConfig:
     heading_tolerance: float = math.radians(5.0)
     turn_gain: float = 1.5
     stall_time: float = 3.0
+    backoff_time: float = 1.0
+    backoff_speed: float = 0.15
 
 
 class BaseMotion:
@@ -93,7 +99,10 @@ class BaseMotion:
         self.index = 0
         self.active = False
         self.blocked_reason = ""
+        self.contact_pose: Pose2D | None = None
         self._best_progress = (math.inf, 0.0)  # (distance to go, robot time it was reached)
+        self._last_command = (0.0, 0.0, 0.0)
+        self._backoff: tuple[float, tuple[float, float, float]] | None = None  # (until, command)
 
     # ------------------------------------------------------------------ commands
     def follow(
@@ -123,6 +132,8 @@ class BaseMotion:
         self.index = 0
         self.active = True
         self.blocked_reason = ""
+        self.contact_pose = None
+        self._backoff = None
         self._best_progress = (math.inf, self.clock.now())
 
     def turn(self, *, face: tuple[float, float] | None = None, heading: float | None = None) -> None:
@@ -132,6 +143,8 @@ class BaseMotion:
     def stop(self) -> None:
         """Stop at once (never raises)."""
         self.active = False
+        self._backoff = None
+        self._last_command = (0.0, 0.0, 0.0)
         self.base.stop()
 
     # ------------------------------------------------------------------ one tick
@@ -157,6 +170,8 @@ class BaseMotion:
         """
         if not self.active:
             return MotionResult.ARRIVED
+        if self._backoff is not None:
+            return self._back_off()
         pose = self.pose()
         vx_map, vy_map, at_end = self._translation(pose)
         clear = self.clearance(pose.x, pose.y) if self.clearance is not None else math.inf
@@ -174,12 +189,40 @@ class BaseMotion:
         try:
             self.base.set_velocity(vx, vy, wz)
         except CollisionStop as stop:
-            self.stop()
-            self.blocked_reason = stop.reason
-            return MotionResult.BLOCKED
+            return self._contact(stop, pose)
         except DriverError:
             self.stop()
             raise
+        self._last_command = (vx, vy, wz)
+        return MotionResult.RUNNING
+
+    def _contact(self, stop: CollisionStop, pose: Pose2D) -> MotionResult:
+        """A contact: remember where, then back off along the reverse of the last command (or stop there)."""
+        cfg = self.config
+        self.blocked_reason = stop.reason
+        self.contact_pose = pose
+        vx, vy, wz = self._last_command
+        speed = math.hypot(vx, vy)
+        if cfg.backoff_time <= 0 or (speed < 1e-6 and abs(wz) < 1e-6):
+            self.stop()
+            return MotionResult.BLOCKED
+        scale = cfg.backoff_speed / speed if speed > 1e-6 else 0.0
+        back_wz = -wz * min(1.0, 2.0 * cfg.backoff_speed / max(abs(wz), 1e-6)) if abs(wz) > 1e-6 else 0.0
+        self._backoff = (self.clock.now() + cfg.backoff_time, (-vx * scale, -vy * scale, back_wz))
+        return MotionResult.RUNNING
+
+    def _back_off(self) -> MotionResult:
+        assert self._backoff is not None
+        until, command = self._backoff
+        if self.clock.now() >= until:
+            self.stop()
+            return MotionResult.BLOCKED
+        try:
+            self.base.set_velocity(*command)
+        except CollisionStop as stop:
+            self.blocked_reason = f"{self.blocked_reason}; backing off: {stop.reason}"
+            self.stop()
+            return MotionResult.BLOCKED
         return MotionResult.RUNNING
 
     def _translation(self, pose: Pose2D) -> tuple[float, float, bool]:

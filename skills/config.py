@@ -20,7 +20,8 @@ class NavigationConfig:
         focus_radius: within this distance of a cached target, verify it with a focused look (m).
         stale_distance: a new detection this far from the cached target replaces it (m).
         recency_weight: weight of the recency map V_T in the exploration score (V_S gets 1 - this).
-        footprint_margin: obstacle inflation beyond the base's half width (m).
+        footprint_margin: beyond the base's half width (0.25 m, lethal), the margin paths keep where they can (m):
+            0.2 puts its edge at the 0.74 x 0.50 m footprint's circumscribed radius, where the base can turn.
         clearance_weight: extra A* cost of a free cell at the inflation's edge (`skills.navigation.costmap`).
         clearance_decay: metres over which that extra cost falls by a factor e.
         object_radius: obstacle cells this close to a target are the target and its support (docking corridor).
@@ -45,7 +46,7 @@ class NavigationConfig:
     focus_radius: float = 2.0
     stale_distance: float = 0.5
     recency_weight: float = 0.5
-    footprint_margin: float = 0.05
+    footprint_margin: float = 0.2
     clearance_weight: int = 40
     clearance_decay: float = 0.3
     object_radius: float = 0.15

@@ -223,7 +223,7 @@ class Navigate(SkillLeaf):
         did not show (a table's thin edge, a leg): the edge of the footprint in the direction it was driving."""
         if self.motion.blocked_reason.startswith("no progress"):
             return  # a stall, not a contact
-        pose = self.motion.pose()
+        pose = self.motion.contact_pose or self.motion.pose()  # where it touched, before backing off
         pts = self.motion.waypoints[self.motion.index :]
         if not len(pts):
             return

@@ -5,9 +5,10 @@ search on:
 
 * lethal cells: every cell whose centre lies within the base's half width r (its inscribed radius) of an obstacle
   cell's centre (`scipy.ndimage.distance_transform_edt`), so the base's centre can go anywhere else; the cells
-  within the footprint margin beyond, r < d <= r + margin, are free but cost `margin_cost` extra (Nav2's
-  inscribed / inflated split): a path keeps the margin wherever the room allows one, and a 0.62 m passage, which
-  the 0.50 m base clears by 6 cm a side, stays open;
+  within the footprint margin beyond, r < d <= r + margin, are free but dear, up to `margin_cost` extra at the
+  lethal edge (Nav2's inscribed / circumscribed split: the default margin puts its outer edge at the base's
+  circumscribed radius, where it can turn): a path keeps the margin wherever the room allows one, and a 0.62 m
+  passage, which the 0.50 m base clears by 6 cm a side, stays open;
 * closed cells: unknown cells (nothing observed there, so nothing says the floor is free) are not traversed by
   paths; frontier cells are unknown too, so a planner may open the one it aims at (`Costmap.goal_ok`);
 * the cost of entering a free navigable cell, an integer because tcod searches integer graphs:
@@ -110,7 +111,7 @@ def build_costmap(
         clearance_weight: the extra cost of a free cell at the inflation edge (see the module's formula).
         clearance_decay: metres over which that extra cost falls by a factor e.
         base_cost: cost of a free cell far from obstacles (>= 1; larger values give the decay finer steps).
-        margin_cost: the extra cost of a cell within the margin (a step there costs as much as ~20 free ones).
+        margin_cost: the extra cost of a cell at the lethal edge of the margin (a step there costs ~20 free ones).
 
     Raises:
         ValueError: the grid's plane is not the world's x-y plane, or a parameter is out of range.
@@ -135,7 +136,11 @@ def build_costmap(
     lethal = obstacle | (clearance <= radius + 1e-9)
     free = np.asarray(grids.navigable, bool) & ~lethal
     extra = np.rint(clearance_weight * np.exp(-(np.minimum(clearance, 1e6) - radius - margin) / clearance_decay))
-    extra = np.where(clearance <= radius + margin + 1e-9, margin_cost, np.minimum(extra, clearance_weight))
+    # In the margin the extra cost rises linearly from clearance_weight at its outer edge to that + margin_cost at
+    # the lethal edge: a path through a passage narrower than the base's circumscribed circle keeps to its middle.
+    depth = np.clip((radius + margin - clearance) / max(margin, 1e-9), 0.0, 1.0)
+    in_margin = clearance <= radius + margin + 1e-9
+    extra = np.where(in_margin, clearance_weight + np.rint(margin_cost * depth), np.minimum(extra, clearance_weight))
     cost = np.where(free, base_cost + extra, 0).astype(np.int32)
     return Costmap(grids, cost, lethal, clearance, radius, int(base_cost), margin)
 

@@ -108,6 +108,11 @@ def explore_goals(
     """
     scores = frontier_scores(costmap, recency, semantic, config.recency_weight, score_radius)
     frontier = np.asarray(costmap.grids.frontier, bool) & ~costmap.lethal
+    # A goal where the base can turn (outside the margin) whenever there is one: arriving head first next to a
+    # table would put the base's front corners into it.
+    roomy = frontier & (costmap.clearance > costmap.inflation_radius + costmap.margin)
+    if roomy.any():
+        frontier = roomy
     if not frontier.any():
         raise UnreachableError("no_frontier", "the map has no frontier cell outside the inflated obstacles")
     tree = search_from(costmap, base_xy)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from drivers.interfaces import BaseLimits, CollisionStop, MotionState, MotionStatus, Pose2D, Twist2D
 from skills.base_motion import BaseMotion, FollowConfig, MotionResult
@@ -139,3 +140,26 @@ def test_no_progress_for_a_while_is_blocked_too() -> None:
     assert drive(motion, base, clock) is MotionResult.BLOCKED
     assert "no progress" in motion.blocked_reason
     assert clock.t <= FollowConfig().stall_time + 0.5
+
+
+def test_after_a_contact_the_base_backs_off_before_it_reports_blocked() -> None:
+    motion, base, clock = make()
+    touched: list[float] = []
+    command = base.set_velocity
+
+    def touch_once(vx: float, vy: float, wz: float) -> None:
+        if base.pose.x >= 0.5 and not touched:
+            touched.append(base.pose.x)
+            base.command = (0.0, 0.0, 0.0)  # the base stopped at the contact
+            raise CollisionStop("base", "the base touched a table leg and stopped")
+        command(vx, vy, wz)
+
+    base.set_velocity = touch_once  # type: ignore[method-assign]
+    motion.follow(np.array([[2.0, 0.0]]))
+    assert drive(motion, base, clock) is MotionResult.BLOCKED
+    assert motion.contact_pose is not None and motion.contact_pose.x == touched[0]
+    # it reversed slowly for a second: 0.15 m back from where it touched, without turning
+    assert touched[0] - base.pose.x == pytest.approx(
+        FollowConfig().backoff_speed * FollowConfig().backoff_time, abs=0.03
+    )
+    assert base.command == (0.0, 0.0, 0.0)

@@ -78,12 +78,6 @@ def _crosses_wall(a: tuple[float, float], b: tuple[float, float], wall_y: float,
     return 0.0 <= x <= wall_x1
 
 
-@pytest.mark.xfail(
-    reason="open: after a contact (the door's wall edge, a table) the base keeps touching it on the next paths, and "
-    "the retries fail at once (blocked, then no_frontier); since the faster simulated runs (ded5f96, d909860) the "
-    "run ends before the mug is verified. Passed before them (70 s of robot time, 0.13 m off).",
-    strict=False,
-)
 def test_exploration_finds_a_mug_in_the_room_behind_the_wall(tmp_path: Path) -> None:
     # Given the robot in the lower room, the blue mug on a table in the upper one, behind the wall
     session = _session(tmp_path, "two_rooms", TWO_ROOMS)

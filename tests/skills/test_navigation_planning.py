@@ -107,11 +107,11 @@ def test_a_passage_the_base_clears_by_centimetres_stays_open_and_paths_keep_the_
     obstacle = np.zeros((40, 40), bool)
     obstacle[20, :] = True
     obstacle[20, 4:10] = False  # a wall at x = 2.05 with a 0.6 m gap in y: the 0.5 m wide base fits
-    costmap = costmap_of(obstacle)
+    costmap = build_costmap(make_grids(obstacle), half_width=HALF_WIDTH, footprint_margin=0.2)  # the default
     path = plan_path(costmap, (1.0, 0.7), (3.0, 0.7))
     through = [int(j) for i, j in path.cells if i == 20]
     assert through and all(4 <= j < 10 for j in through)
-    # cells within the margin (r < d <= r + 0.05 m) are free but dear, so the open room keeps them out of paths
+    # cells within the margin (r < d <= r + 0.2 m) are free but dear, so the open room keeps them out of paths
     assert costmap.cost[costmap.cell_of((1.75, 2.0))] > 10 * costmap.base_cost
     assert not costmap.lethal[costmap.cell_of((1.75, 2.0))]
 
