@@ -10,7 +10,7 @@ detection in such images means it is no longer there.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -142,4 +142,62 @@ def look_for(
     return Sighting(images, found, expected)
 
 
-__all__ = ["Sighting", "box_fully_visible", "expected_in_view", "look_for", "project", "recent_image_ids"]
+@dataclass
+class SightingVote:
+    """A vote over the last frames about a cached target: confirmed, gone, or not decided yet.
+
+    One verification is one draw: the verifier sometimes accepts a look-alike standing next to the target (and
+    sometimes rejects the target), and a robot that looks at the same place for many frames would sooner or later
+    take the look-alike for the target. So a target is *confirmed* only when at least `confirm` of the last
+    `window` frames verified it at one place (within `spread` m of their median), and *gone* only when at least
+    `gone` of them should have shown it well inside the image and at most one verified it.
+
+    Args:
+        window: frames the vote looks back on.
+        confirm: verified frames needed to confirm.
+        gone: expected-but-not-seen frames needed to call it gone.
+        spread: metres within which verified positions count as one object.
+    """
+
+    window: int = 5
+    confirm: int = 4
+    gone: int = 3
+    spread: float = 0.2
+    entries: list[tuple[Target | None, bool]] = field(default_factory=list)
+
+    def add(self, found: Target | None, expected: bool) -> None:
+        """One new frame: what it verified (None: nothing), and whether it should have shown the cached target."""
+        self.entries = [*self.entries, (found, expected)][-self.window :]
+
+    def reset(self) -> None:
+        """Forget the frames so far (the camera moved on, the target was replaced)."""
+        self.entries = []
+
+    def confirmed(self) -> Target | None:
+        """The target at the median of the consistent verified sightings, or None when not (yet) confirmed."""
+        found = [t for t, _ in self.entries if t is not None]
+        if len(found) < self.confirm:
+            return None
+        centre = np.median(np.array([t.position for t in found]), axis=0)
+        close = [t for t in found if float(np.linalg.norm(np.asarray(t.position[:2]) - centre[:2])) <= self.spread]
+        if len(close) < self.confirm:
+            return None
+        mean = np.mean(np.array([t.position for t in close]), axis=0)
+        return close[-1].moved_to(mean)
+
+    def is_gone(self) -> bool:
+        """Whether the frames say the target is not where it was cached."""
+        missed = sum(1 for t, expected in self.entries if t is None and expected)
+        verified = sum(1 for t, _ in self.entries if t is not None)
+        return missed >= self.gone and verified <= 1
+
+
+__all__ = [
+    "Sighting",
+    "SightingVote",
+    "box_fully_visible",
+    "expected_in_view",
+    "look_for",
+    "project",
+    "recent_image_ids",
+]

@@ -47,7 +47,7 @@ from skills.navigation.costmap import Costmap
 from skills.navigation.docking import plan_docking
 from skills.navigation.horizon import path_length, truncate_path
 from skills.navigation.planner import PlanningMap
-from skills.observe import Sighting, box_fully_visible, expected_in_view, look_for, recent_image_ids
+from skills.observe import Sighting, SightingVote, box_fully_visible, expected_in_view, look_for, recent_image_ids
 from skills.target import Target
 
 MAP_WAIT_S = 2.0
@@ -62,8 +62,8 @@ PATH_CHECK_PERIOD_S = 0.5
 REAIM_DEG = 4.0
 """The camera is re-aimed at the target when the wanted pitch differs by more than this (deg)."""
 
-MISSES_FOR_GONE = 2
-"""Focused checks in a row without the target, each with >= 2 frames that should have shown it: it is gone."""
+FRAMES_PER_LOOK = 4
+"""Frames one look at the docking pose takes (votes, `skills.observe.SightingVote`) before the next look."""
 
 EDGE_FRACTION = 0.15
 """A frame counts as one that should show the target when it projects this fraction of the width off the border."""
@@ -121,7 +121,7 @@ class Navigate(SkillLeaf):
         self.phase = "drive"
         self.cycle = 0
         self.blocked_in_row = 0
-        self.misses = 0
+        self.vote = SightingVote()
         self.checked_image = -1
         self.next_path_check = self.now() + PATH_CHECK_PERIOD_S
         self._aim(self.cfg.drive_pitch)
@@ -260,19 +260,20 @@ class Navigate(SkillLeaf):
         self._aim(pitch_towards(base_xy, self.target))
         if not self.query:
             return
-        sighting = self._new_sighting(count=3)
+        sighting = self._new_sighting(count=1)
         if sighting is None:
             return
-        if sighting.found is not None:
-            self.misses = 0
-            moved = self._accept(sighting.found)
+        # One frame is one vote: a single verification may take a look-alike for the target (SightingVote).
+        self.vote.add(sighting.found, self._expected(sighting) > 0)
+        confirmed = self.vote.confirmed()
+        if confirmed is not None:
+            self.vote.reset()
+            moved = self._accept(confirmed)
             if moved > 0.1:  # the docking point was chosen for the old position
                 self._replan(f"target refined by {moved:.2f} m")
-        elif self._expected(sighting) >= 2:
-            self.misses += 1
-            if self.misses >= MISSES_FOR_GONE:
-                self.stats["stale"] += 1
-                self.fail("stale", f"{self.target} is no longer there: not seen in frames that should show it")
+        elif self.vote.is_gone():
+            self.stats["stale"] += 1
+            self.fail("stale", f"{self.target} is no longer there: not seen in frames that should show it")
 
     def _expected(self, sighting: Sighting) -> int:
         """How many of the sighting's frames should have shown the target well inside the image: an object cut
@@ -312,7 +313,6 @@ class Navigate(SkillLeaf):
     def _start_docking(self) -> None:
         self.phase = "dock"
         self.look = 0
-        self.dock_misses = 0
         self._next_look()
 
     def _next_look(self) -> None:
@@ -324,6 +324,7 @@ class Navigate(SkillLeaf):
         self.motion.turn(heading=math.atan2(ty - pose.y, tx - pose.x) + adjustment.yaw_offset)
         self._aim(pitch_towards(base_xy, self.target) + adjustment.pitch_offset, force=True)
         self.still_since: float | None = None
+        self.look_frames = 0
 
     def _dock_poll(self) -> Status:
         result = self.motion.step()
@@ -347,17 +348,26 @@ class Navigate(SkillLeaf):
                 return self._look_again("no new frame")
             self.feedback(f"at the docking point: waiting for a still frame (look {self.look + 1})")
             return Status.RUNNING
-        if sighting.found is None:
-            self.dock_misses += int(self._expected(sighting) > 0)
-            return self._look_again("not seen")
-        self._accept(sighting.found)
+        self.look_frames += 1
+        self.vote.add(sighting.found, self._expected(sighting) > 0)
+        confirmed = self.vote.confirmed()
+        if confirmed is None:
+            if self.vote.is_gone():
+                self.stats["stale"] += 1
+                self.fail("stale", f"{self.target} is not in the docking point's view (frames that should show it)")
+            if self.look_frames >= FRAMES_PER_LOOK:
+                return self._look_again("not seen" if sighting.found is None else "not confirmed")
+            self.feedback(f"at the docking point: verifying ({len(self.vote.entries)} frames, look {self.look + 1})")
+            return Status.RUNNING
+        self._accept(confirmed)
         to_target = self.target.distance_xy(self._base_xy())
         if to_target > self.cfg.arrival_distance:
             self.phase = "drive"
+            self.vote.reset()
             self._replan(f"target refined to {to_target:.2f} m away")
             return Status.RUNNING
-        if not self._fully_visible(sighting.found):
-            return self._look_again("cut by the image border")
+        if sighting.found is None or not self._fully_visible(sighting.found):
+            return self._look_again("cut by the image border" if sighting.found is not None else "not in this frame")
         return self._arrived(to_target)
 
     def _arrived(self, to_target: float) -> Status:
@@ -369,10 +379,7 @@ class Navigate(SkillLeaf):
     def _look_again(self, why: str) -> Status:
         self.look += 1
         if self.look >= len(ADJUSTMENTS):
-            if self.dock_misses >= 2:
-                self.stats["stale"] += 1
-                self.fail("stale", f"{self.target} is not at the docking point's view ({why})")
-            self.fail("not_found", f"{self.target} never fully visible from the docking point ({why})")
+            self.fail("not_found", f"{self.target} never confirmed in full view from the docking point ({why})")
         self._next_look()
         self.feedback(f"at the docking point: {why}, look {self.look + 1}/{len(ADJUSTMENTS)}")
         return Status.RUNNING

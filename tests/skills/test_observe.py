@@ -1,0 +1,55 @@
+"""Verification as a vote: one frame's verification may take a look-alike for the target, so the leaves decide
+on several frames (`SightingVote`), and project the cached target into a frame to know whether it should show."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from skills.observe import SightingVote, box_fully_visible, project
+from skills.target import Target
+
+MUG = Target("blue mug", (1.0, 2.0, 0.8))
+
+
+def at(x: float, y: float) -> Target:
+    return MUG.moved_to((x, y, 0.8))
+
+
+def test_a_target_is_confirmed_by_most_recent_frames_at_one_place() -> None:
+    vote = SightingVote()
+    for found in (at(1.0, 2.0), None, at(1.02, 2.01), at(0.99, 1.98)):
+        vote.add(found, expected=True)
+        assert vote.confirmed() is None  # three of four: not yet
+    vote.add(at(1.01, 2.0), expected=True)
+    confirmed = vote.confirmed()
+    assert confirmed is not None and abs(confirmed.position[0] - 1.005) < 0.01
+    assert not vote.is_gone()
+
+
+def test_scattered_accepts_of_look_alikes_confirm_nothing() -> None:
+    vote = SightingVote()
+    for found in (at(1.0, 2.0), at(1.4, 2.0), at(1.0, 2.5), at(1.4, 2.5), at(1.0, 2.0)):
+        vote.add(found, expected=True)
+    assert vote.confirmed() is None
+
+
+def test_a_target_is_gone_when_frames_that_should_show_it_do_not() -> None:
+    vote = SightingVote()
+    vote.add(None, expected=False)  # out of view: says nothing
+    vote.add(None, expected=True)
+    vote.add(at(1.0, 2.0), expected=True)  # one accept (perhaps a look-alike) does not keep it alive
+    assert not vote.is_gone()
+    vote.add(None, expected=True)
+    vote.add(None, expected=True)
+    assert vote.is_gone()
+    vote.reset()
+    assert not vote.is_gone() and vote.entries == []
+
+
+def test_projection_and_the_image_border() -> None:
+    k = np.array([[100.0, 0.0, 80.0], [0.0, 100.0, 60.0], [0.0, 0.0, 1.0]])
+    pose = np.eye(4)  # the camera at the origin looking along +z
+    u, v, z = project(np.array([0.0, 0.0, 2.0]), pose, k) or (0.0, 0.0, 0.0)
+    assert (u, v, z) == (80.5, 60.5, 2.0)
+    assert project(np.array([0.0, 0.0, -1.0]), pose, k) is None  # behind the camera
+    assert box_fully_visible((10, 10, 50, 50), 160, 120) and not box_fully_visible((0, 10, 50, 50), 160, 120)
