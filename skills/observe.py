@@ -119,7 +119,8 @@ def look_for(
     images = recent_image_ids(memory, since, count)
     if not images:
         return Sighting([], None, 0)
-    outcome = localizer.localize_in_images(query, images)
+    rejected = cached.rejected if cached is not None else ()
+    outcome = localizer.localize_in_images(query, images, exclude=rejected)
     found = None
     if outcome.found:
         seen_at = float(memory.get_image(outcome.image_id).timestamp)
@@ -134,6 +135,7 @@ def look_for(
                 caption=found.caption or cached.caption,
                 seen_at=found.seen_at,
                 box=found.box,
+                rejected=cached.rejected,
             )
     expected = 0
     if cached is not None:

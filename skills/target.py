@@ -27,6 +27,9 @@ class Target:
         caption: the verifier's caption ("" without a verifier).
         seen_at: robot time (s) of the image it was last seen in.
         box: the detection box (x0, y0, x1, y1) in that image, pixels.
+        rejected: floor-plan places (x, y) where this object was looked for and judged gone (a stale cache):
+            Localize, Reacquire and Navigate pass over candidates within `stale_distance` of them, so that a
+            look-alike standing where the object was is not taken for it again.
     """
 
     query: str
@@ -37,12 +40,17 @@ class Target:
     caption: str = ""
     seen_at: float = 0.0
     box: tuple[float, float, float, float] | None = None
+    rejected: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         pos = tuple(float(v) for v in self.position)
         if len(pos) != 3 or not all(math.isfinite(v) for v in pos):
             raise ValueError(f"a Target's position must be three finite numbers, got {self.position!r}")
         object.__setattr__(self, "position", pos)
+
+    def rejecting(self, *places: tuple[float, float]) -> Target:
+        """The same target with more places where it was judged gone."""
+        return replace(self, rejected=self.rejected + tuple((float(x), float(y)) for x, y in places))
 
     @property
     def xy(self) -> tuple[float, float]:

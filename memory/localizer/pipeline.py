@@ -16,6 +16,8 @@ voxel's position) and retrieval + detector (the first back-projected detection) 
 from __future__ import annotations
 
 import logging
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -266,8 +268,16 @@ class HybridLocalizer:
                 break
         return out
 
-    def localize(self, query: str) -> LocalizationResult | NotFound:
+    def localize(
+        self, query: str, exclude: Sequence[tuple[float, float]] = (), exclude_radius: float = 0.5
+    ) -> LocalizationResult | NotFound:
         """Localize the object that `query` names.
+
+        Args:
+            query: what to find.
+            exclude: floor-plan places (x, y) where the caller knows the object is not (a stale cache):
+                candidates within `exclude_radius` of one are passed over before verification.
+            exclude_radius: metres.
 
         Returns:
             a `LocalizationResult` with the verified target, or `NotFound` saying which stage gave up.
@@ -294,7 +304,7 @@ class HybridLocalizer:
                 continue
             trial = ImageTrial(image_id, score, voxel_pos)
             trace.trials.append(trial)
-            found = self._try_image(view, trial, trace, query)
+            found = self._try_image(view, trial, trace, query, exclude, exclude_radius)
             if found is not None:
                 cand, caption = found
                 assert cand.position is not None
@@ -314,12 +324,20 @@ class HybridLocalizer:
             query, f"no candidate was {stage} in {len(trace.trials)} retrieved image(s)", trace.images_tried, trace
         )
 
-    def localize_in_images(self, query: str, image_ids: list[int]) -> LocalizationResult | NotFound:
+    def localize_in_images(
+        self,
+        query: str,
+        image_ids: list[int],
+        exclude: Sequence[tuple[float, float]] = (),
+        exclude_radius: float = 0.5,
+    ) -> LocalizationResult | NotFound:
         """Detect and verify `query` in the given stored images only, newest first, without retrieval.
 
         This is the focused verification of a cached target (DREAM Sec. III-B): near the target the robot looks
         at it, and the images it just took answer whether the object is still there. The result's
         `retrieval_score` is 0 (no voxel brought the image).
+
+        `exclude` and `exclude_radius` are those of `localize`.
 
         Returns:
             the first verified candidate, or `NotFound` ("no stored image" when none of the ids is kept).
@@ -332,7 +350,7 @@ class HybridLocalizer:
                 continue
             trial = ImageTrial(image_id, 0.0, np.zeros(3))
             trace.trials.append(trial)
-            found = self._try_image(view, trial, trace, query)
+            found = self._try_image(view, trial, trace, query, exclude, exclude_radius)
             if found is not None:
                 cand, caption = found
                 assert cand.position is not None
@@ -353,7 +371,13 @@ class HybridLocalizer:
         return NotFound(query, f"not {stage} in the {len(trace.trials)} latest image(s)", trace.images_tried, trace)
 
     def _try_image(
-        self, view: ImageView, trial: ImageTrial, trace: LocalizationTrace, query: str
+        self,
+        view: ImageView,
+        trial: ImageTrial,
+        trace: LocalizationTrace,
+        query: str,
+        exclude: Sequence[tuple[float, float]] = (),
+        exclude_radius: float = 0.5,
     ) -> tuple[Candidate, str] | None:
         cfg = self.config
         dets = [d for d in self.detector.detect(view, query) if d.score >= cfg.detector_threshold]
@@ -366,6 +390,8 @@ class HybridLocalizer:
             )
             if pos is None:
                 continue
+            if any(math.hypot(pos[0] - x, pos[1] - y) <= exclude_radius for x, y in exclude):
+                continue  # where the caller knows the object is not: a look-alike there is not it
             cand = Candidate(view.image_id, det, pos)
             if trace.first_candidate is None:
                 trace.first_candidate = cand

@@ -6,17 +6,22 @@
 
 SUCCESS writes the verified `Target` (position, image, scores, caption, when its image was taken). FAILURE is
 ``not_found`` with the stage that gave up (empty memory, no matching voxel, nothing detected or verified), so
-the tree explores. The localizer runs within the tick: retrieval and detection take milliseconds; a remote
+the tree explores. When the blackboard already holds a target of the same query with rejected places (where
+Navigate found it gone), candidates within `stale_distance` of them are passed over: a look-alike standing where
+the object was is not it. The localizer runs within the tick: retrieval and detection take milliseconds; a remote
 verifier's round trip blocks that one tick (README: simplifications).
 """
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 from py_trees.ports import PortInformation
 
+from dream_bt.errors import TreeRuntimeError
 from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
 from dream_bt.nodes.base import Status
-from skills.leaf import SkillLeaf, query_port, target_port
+from skills.leaf import SkillLeaf, config_port, query_port, target_port
 from skills.target import Target
 
 
@@ -24,25 +29,42 @@ class Localize(SkillLeaf):
     """Hybrid localization on the memory: retrieve the best voxel, detect in its latest image, verify with the
     multimodal LLM. FAILURE means 'object not found'."""
 
-    INPUT_PORTS: dict[str, PortInformation] = {"query": query_port()}
-    OUTPUT_PORTS: dict[str, PortInformation] = {
-        "target": target_port("the verified 3D target: position, image id, scores, caption"),
-        ERROR_CODE_PORT: error_code_port(),
+    INPUT_PORTS: dict[str, PortInformation] = {
+        "query": query_port(),
+        "target": target_port(
+            "out: the verified 3D target (position, image id, scores, caption); in: a previous target of the same "
+            "query, whose rejected places (where it was judged gone) are passed over",
+            required=False,
+        ),
+        "stale_distance": config_port("navigation", "stale_distance", "radius of a rejected place (m)"),
     }
+    OUTPUT_PORTS: dict[str, PortInformation] = {ERROR_CODE_PORT: error_code_port()}
+    INOUT_PORTS: ClassVar[frozenset[str]] = frozenset({"target"})
 
     def on_start(self) -> Status:
         query = str(self.read("query"))
+        rejected = self._rejected(query)
         self.feedback(f"localizing '{query}' in {len(self.memory)} voxels")
-        outcome = self.localizer.localize(query)
+        outcome = self.localizer.localize(query, exclude=rejected, exclude_radius=self.navigation.stale_distance)
         if not outcome.found:
             self.fail("not_found", f"'{query}' not found: {outcome.reason}")
         seen_at = self._image_time(outcome.image_id)
-        self.target = Target.from_localization(outcome, seen_at)
+        self.target = Target.from_localization(outcome, seen_at).rejecting(*rejected)
         self.feedback(f"found {self.target} in image {outcome.image_id} ({len(outcome.images_tried)} tried)")
         return Status.SUCCESS
 
     def on_success(self) -> None:
         self.write("target", self.target)
+
+    def _rejected(self, query: str) -> tuple[tuple[float, float], ...]:
+        """The rejected places of the target already on the blackboard, if it is one for this query."""
+        try:
+            prior = self.read("target")
+        except TreeRuntimeError:  # nothing there yet
+            return ()
+        if isinstance(prior, Target) and prior.query in ("", query):
+            return prior.rejected
+        return ()
 
     def _image_time(self, image_id: int) -> float:
         try:

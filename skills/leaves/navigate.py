@@ -272,8 +272,7 @@ class Navigate(SkillLeaf):
             if moved > 0.1:  # the docking point was chosen for the old position
                 self._replan(f"target refined by {moved:.2f} m")
         elif self.vote.is_gone():
-            self.stats["stale"] += 1
-            self.fail("stale", f"{self.target} is no longer there: not seen in frames that should show it")
+            self._gone(f"{self.target} is no longer there: not seen in frames that should show it")
 
     def _expected(self, sighting: Sighting) -> int:
         """How many of the sighting's frames should have shown the target well inside the image: an object cut
@@ -302,12 +301,21 @@ class Navigate(SkillLeaf):
             how far (m, floor plan) the target moved.
         """
         moved = found.distance_xy(self.target.xy)
+        if moved > self.cfg.stale_distance:
+            found = found.rejecting(self.target.xy)  # not where it was cached: do not take what stands there for it
         self.target = found
         self.write("target", found)
         if moved > self.cfg.stale_distance:
             self.stats["stale"] += 1
             self.fail("stale", f"{self.query} seen {moved:.2f} m from where it was cached, at {found}")
         return moved
+
+    def _gone(self, message: str) -> None:
+        """Fail ``stale``: the target is not where it was cached; the place goes to the target's rejected places."""
+        self.stats["stale"] += 1
+        self.target = self.target.rejecting(self.target.xy)
+        self.write("target", self.target)
+        self.fail("stale", message)
 
     # ------------------------------------------------------------------ at the docking point
     def _start_docking(self) -> None:
@@ -353,8 +361,7 @@ class Navigate(SkillLeaf):
         confirmed = self.vote.confirmed()
         if confirmed is None:
             if self.vote.is_gone():
-                self.stats["stale"] += 1
-                self.fail("stale", f"{self.target} is not in the docking point's view (frames that should show it)")
+                self._gone(f"{self.target} is not in the docking point's view (frames that should show it)")
             if self.look_frames >= FRAMES_PER_LOOK:
                 return self._look_again("not seen" if sighting.found is None else "not confirmed")
             self.feedback(f"at the docking point: verifying ({len(self.vote.entries)} frames, look {self.look + 1})")

@@ -156,11 +156,13 @@ class Reacquire(SkillLeaf):
 
     def _relocalize(self) -> Status:
         """The hybrid localizer on the whole memory, accepting a result near the cached target."""
-        outcome = self.localizer.localize(self.query)
+        outcome = self.localizer.localize(
+            self.query, exclude=self.cached.rejected, exclude_radius=self.param("stale_distance")
+        )
         if not outcome.found:
             self.fail("not_found", f"'{self.query}' not found near {self.cached}: {outcome.reason}")
         seen_at = self._image_time(int(outcome.image_id))
-        candidate = Target.from_localization(outcome, seen_at)
+        candidate = Target.from_localization(outcome, seen_at).rejecting(*self.cached.rejected)
         moved = candidate.distance_xy(self.cached.xy)
         if not self._nearby(candidate):
             self.fail("not_found", f"'{self.query}' found {moved:.1f} m from the cached target, beyond the focus")

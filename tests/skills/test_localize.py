@@ -59,3 +59,16 @@ def test_a_target_can_be_written_as_a_literal() -> None:
         Target("x", (1.0, math.nan, 0.0))
     moved = target.moved_to((3.0, 4.0, 0.8), seen_at=5.0)
     assert moved.distance_xy(target.xy) == pytest.approx(math.hypot(0.9, 2.0)) and moved.seen_at == 5.0
+
+
+def test_places_where_the_target_was_judged_gone_are_passed_over(looked_around: SimSession) -> None:
+    first = tick_leaf('<Localize query="blue mug" target="{t}"/>', looked_around).outputs["t"]
+    # Navigate found the mug gone from there (a stale cache): the same query must not land there again, even on a
+    # look-alike standing next to it.
+    stale = first.rejecting(first.xy)
+    run = tick_leaf('<Localize query="blue mug" target="{t}"/>', looked_around, inputs={"t": stale})
+    if run.status == "SUCCESS":
+        assert run.outputs["t"].distance_xy(first.xy) > 0.5
+        assert run.outputs["t"].rejected == (first.xy,)  # the rejected places travel with the target
+    else:
+        assert run.error_code == "not_found"
