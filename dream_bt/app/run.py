@@ -130,8 +130,8 @@ def build_task_tree(args: argparse.Namespace, library: TreeLibrary, registry: No
         ids = ", ".join(exc.node_ids)
         raise CommandError(
             f"dream-bt run: the tree {args.tree} validates, but its skill leaves ({ids}) have no behaviour in "
-            "this version: they come with the hybrid localizer and the navigation and manipulation skills "
-            "(README: Status). Until then, exercise the tree's logic with scripted leaves: "
+            "this version: they come with the manipulation skills (README: Status). Until then, exercise the "
+            "tree's logic with scripted leaves: "
             f'dream-bt tick {args.tree} --mock RULES, or dream-bt run "..." --mock RULES '
             "(README: Testing trees without a robot).",
             ExitStatus.FAILURE,
