@@ -298,27 +298,9 @@ class HybridLocalizer:
             )
         if not images:
             return NotFound(query, "the matching voxels have no stored image left", [], trace)
-        for image_id, score, voxel_pos in images:
-            view = self.image_view(image_id)
-            if view is None:
-                continue
-            trial = ImageTrial(image_id, score, voxel_pos)
-            trace.trials.append(trial)
-            found = self._try_image(view, trial, trace, query, exclude, exclude_radius)
-            if found is not None:
-                cand, caption = found
-                assert cand.position is not None
-                return LocalizationResult(
-                    query,
-                    cand.position,
-                    image_id,
-                    cand.detection.box,
-                    score,
-                    cand.detection.score,
-                    caption,
-                    trace.images_tried,
-                    trace,
-                )
+        result = self._first_verified(query, images, trace, exclude, exclude_radius)
+        if result is not None:
+            return result
         stage = "verified" if self.verifying else "detected"
         return NotFound(
             query, f"no candidate was {stage} in {len(trace.trials)} retrieved image(s)", trace.images_tried, trace
@@ -344,11 +326,29 @@ class HybridLocalizer:
         """
         query = query.strip()
         trace = LocalizationTrace(query)
-        for image_id in image_ids:
+        images = [(image_id, 0.0, np.zeros(3)) for image_id in image_ids]
+        result = self._first_verified(query, images, trace, exclude, exclude_radius)
+        if result is not None:
+            return result
+        if not trace.trials:
+            return NotFound(query, f"none of the images {image_ids} is stored with its colour", [], trace)
+        stage = "verified" if self.verifying else "detected"
+        return NotFound(query, f"not {stage} in the {len(trace.trials)} latest image(s)", trace.images_tried, trace)
+
+    def _first_verified(
+        self,
+        query: str,
+        images: list[tuple[int, float, Any]],
+        trace: LocalizationTrace,
+        exclude: Sequence[tuple[float, float]],
+        exclude_radius: float,
+    ) -> LocalizationResult | None:
+        """Try the (image id, retrieval score, voxel position) images in order; the first verified candidate."""
+        for image_id, score, voxel_pos in images:
             view = self.image_view(image_id)
             if view is None:
                 continue
-            trial = ImageTrial(image_id, 0.0, np.zeros(3))
+            trial = ImageTrial(image_id, score, voxel_pos)
             trace.trials.append(trial)
             found = self._try_image(view, trial, trace, query, exclude, exclude_radius)
             if found is not None:
@@ -359,16 +359,13 @@ class HybridLocalizer:
                     cand.position,
                     image_id,
                     cand.detection.box,
-                    0.0,
+                    score,
                     cand.detection.score,
                     caption,
                     trace.images_tried,
                     trace,
                 )
-        if not trace.trials:
-            return NotFound(query, f"none of the images {image_ids} is stored with its colour", [], trace)
-        stage = "verified" if self.verifying else "detected"
-        return NotFound(query, f"not {stage} in the {len(trace.trials)} latest image(s)", trace.images_tried, trace)
+        return None
 
     def _try_image(
         self,
