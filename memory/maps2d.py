@@ -50,6 +50,40 @@ class GridMaps:
         """(ni, nj)."""
         return (int(self.obstacle.shape[0]), int(self.obstacle.shape[1]))
 
+    @classmethod
+    def from_obstacles(
+        cls,
+        obstacle: np.ndarray,
+        cell_size: float,
+        unknown: np.ndarray | None = None,
+        obstacle_height: float = 0.8,
+    ) -> GridMaps:
+        """Maps of a known floor plan in the x-y plane from (0, 0): obstacle cells, unknown cells (default none),
+        every other cell navigable, the frontier bordering them (a true map, a test's map).
+
+        Args:
+            obstacle: (ni, nj) bool.
+            cell_size: metres per cell.
+            unknown: (ni, nj) bool, cells not observed (obstacle cells are never unknown).
+            obstacle_height: the height recorded for obstacle cells (m above the floor).
+        """
+        obstacle = np.asarray(obstacle, bool)
+        unknown = np.zeros_like(obstacle) if unknown is None else np.asarray(unknown, bool) & ~obstacle
+        navigable = ~obstacle & ~unknown
+        up = np.array([0.0, 0.0, 1.0])
+        return cls(
+            origin=np.zeros(2),
+            cell_size=float(cell_size),
+            axes=plane_axes(up),
+            up=up,
+            floor_height=0.0,
+            obstacle=obstacle,
+            navigable=navigable,
+            frontier=frontier_cells(navigable, unknown),
+            unknown=unknown,
+            max_height=np.where(obstacle, obstacle_height, np.where(unknown, np.nan, 0.0)),
+        )
+
     def to_cell(self, points: np.ndarray) -> np.ndarray:
         """(n, 2) integer cell indices of world points (may lie outside the grid)."""
         pts = np.atleast_2d(np.asarray(points, np.float64))
@@ -61,6 +95,16 @@ class GridMaps:
         ij = np.atleast_2d(np.asarray(cells, np.float64))
         plane = self.origin + (ij + 0.5) * self.cell_size
         return plane @ self.axes + self.floor_height * self.up
+
+
+def frontier_cells(navigable: np.ndarray, unknown: np.ndarray) -> np.ndarray:
+    """The unknown cells with a navigable 4-neighbour, from which the explored region can grow."""
+    near = np.zeros_like(navigable)
+    near[1:, :] |= navigable[:-1, :]
+    near[:-1, :] |= navigable[1:, :]
+    near[:, 1:] |= navigable[:, :-1]
+    near[:, :-1] |= navigable[:, 1:]
+    return unknown & near
 
 
 def plane_axes(up: np.ndarray) -> np.ndarray:
@@ -134,12 +178,7 @@ class Maps2D:
         navigable = occupied & ~obstacle
         unknown = ~occupied
         nav2 = navigable.reshape(shape)
-        near_nav = np.zeros_like(nav2)
-        near_nav[1:, :] |= nav2[:-1, :]
-        near_nav[:-1, :] |= nav2[1:, :]
-        near_nav[:, 1:] |= nav2[:, :-1]
-        near_nav[:, :-1] |= nav2[:, 1:]
-        frontier = unknown.reshape(shape) & near_nav
+        frontier = frontier_cells(nav2, unknown.reshape(shape))
         grids = GridMaps(
             origin=lo,
             cell_size=cs,
@@ -189,4 +228,4 @@ class Maps2D:
         return out.reshape(lay.grids.shape)
 
 
-__all__ = ["GridMaps", "Maps2D", "plane_axes"]
+__all__ = ["GridMaps", "Maps2D", "frontier_cells", "plane_axes"]

@@ -18,7 +18,7 @@ from scipy.ndimage import label
 
 from drivers.sim.scene import HumanSpec
 from drivers.sim.simulator import make_sim
-from memory.maps2d import GridMaps, plane_axes
+from memory.maps2d import GridMaps
 from skills.bench.floorplan import FloorPlan
 from skills.config import NavigationConfig
 from skills.navigation.astar import plan_path
@@ -60,21 +60,7 @@ def true_grid_maps(scene: str, cell_m: float = 0.05) -> GridMaps:
     """
     sim = make_sim(scene, seed=0, width=32, height=24, human=HumanSpec(mode="never"))
     plan = FloorPlan(sim, cell_m, 0.0)
-    obstacle = plan.clear <= 0.0
-    up = np.array([0.0, 0.0, 1.0])
-    none = np.zeros_like(obstacle)
-    return GridMaps(
-        origin=np.zeros(2),
-        cell_size=cell_m,
-        axes=plane_axes(up),
-        up=up,
-        floor_height=0.0,
-        obstacle=obstacle,
-        navigable=~obstacle,
-        frontier=none,
-        unknown=none.copy(),
-        max_height=np.where(obstacle, 0.8, 0.0),
-    )
+    return GridMaps.from_obstacles(plan.clear <= 0.0, cell_m)
 
 
 Pair = tuple[tuple[float, float], tuple[float, float]]

@@ -217,18 +217,7 @@ def _open_grid(n: int = 60, wall_j: int | None = None) -> GridMaps:
     obstacle = np.zeros((n, n), bool)
     if wall_j is not None:
         obstacle[: n - 15, wall_j] = True
-    return GridMaps(
-        origin=np.zeros(2),
-        cell_size=0.05,
-        axes=np.eye(3)[:2],
-        up=np.array([0.0, 0.0, 1.0]),
-        floor_height=0.0,
-        obstacle=obstacle,
-        navigable=~obstacle,
-        frontier=np.zeros_like(obstacle),
-        unknown=np.zeros_like(obstacle),
-        max_height=np.where(obstacle, 1.0, np.nan),
-    )
+    return GridMaps.from_obstacles(obstacle, 0.05, obstacle_height=1.0)
 
 
 def test_the_camera_looks_down_at_a_table_top_target_and_up_at_a_high_shelf() -> None:

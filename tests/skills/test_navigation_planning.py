@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pytest
 
-from memory.maps2d import GridMaps, plane_axes
+from memory.maps2d import GridMaps
 from skills.config import NavigationConfig
 from skills.navigation import (
     UnreachableError,
@@ -33,27 +33,7 @@ HALF_WIDTH = 0.25  # the Ranger Mini's 0.50 m width; with the 0.05 m margin r = 
 
 def make_grids(obstacle: np.ndarray, unknown: np.ndarray | None = None) -> GridMaps:
     """A GridMaps whose known non-obstacle cells are navigable and whose frontier borders them."""
-    obstacle = np.asarray(obstacle, bool)
-    unknown = np.zeros_like(obstacle) if unknown is None else np.asarray(unknown, bool) & ~obstacle
-    navigable = ~obstacle & ~unknown
-    near = np.zeros_like(navigable)
-    near[1:, :] |= navigable[:-1, :]
-    near[:-1, :] |= navigable[1:, :]
-    near[:, 1:] |= navigable[:, :-1]
-    near[:, :-1] |= navigable[:, 1:]
-    up = np.array([0.0, 0.0, 1.0])
-    return GridMaps(
-        origin=np.zeros(2),
-        cell_size=CELL,
-        axes=plane_axes(up),
-        up=up,
-        floor_height=0.0,
-        obstacle=obstacle,
-        navigable=navigable,
-        frontier=unknown & near,
-        unknown=unknown,
-        max_height=np.where(obstacle, 0.8, np.where(unknown, np.nan, 0.0)),
-    )
+    return GridMaps.from_obstacles(obstacle, CELL, unknown)
 
 
 def costmap_of(obstacle: np.ndarray, unknown: np.ndarray | None = None, clearance_weight: int = 40) -> Costmap:
