@@ -35,6 +35,10 @@ ClearanceFn = Callable[[float, float], float]
 """Metres from a map point (x, y) to the nearest known obstacle (inf when none is known)."""
 
 
+HEADING_LAG_STOP = math.radians(45.0)
+"""Following a heading profile, the speed falls linearly to a crawl as the heading lags this far behind it."""
+
+
 class MotionResult(enum.Enum):
     """Where a base motion stands after a tick."""
 
@@ -94,6 +98,8 @@ class BaseMotion:
         self.face: tuple[float, float] | None = None
         self.heading: float | None = None
         self.along_path = True
+        self.headings: np.ndarray | None = None
+        self._near = 0
         self._travel: float | None = None
         self.clearance: ClearanceFn | None = None
         self.index = 0
@@ -113,17 +119,28 @@ class BaseMotion:
         heading: float | None = None,
         clearance: ClearanceFn | None = None,
         along_path: bool = True,
+        headings: np.ndarray | None = None,
     ) -> None:
         """Start following (n, 2) map waypoints.
 
         Args:
             waypoints: the path, in the map frame.
             face: turn to face this point (the target), or
-            heading: turn to this heading (rad), or, with neither,
+            heading: turn to this heading (rad), or
+            headings: (n,) the heading at each waypoint (a `skills.navigation.footprint.HeadingProfile`: checked
+                against the map, so the base turns wherever it says, and slows while its heading lags), or, with
+                none of these,
             along_path: turn along the direction of travel (False: keep the heading).
             clearance: the distance to obstacles at a point (slows the base, and turns only where there is room).
+
+        Raises:
+            ValueError: `headings` does not have one heading per waypoint.
         """
         self.waypoints = np.asarray(waypoints, np.float64).reshape(-1, 2)
+        if headings is not None and len(headings) != len(self.waypoints):
+            raise ValueError(f"{len(headings)} headings for {len(self.waypoints)} waypoints")
+        self.headings = None if headings is None else np.asarray(headings, np.float64)
+        self._near = 0
         self.face = face
         self.heading = heading
         self.along_path = along_path
@@ -249,13 +266,31 @@ class BaseMotion:
             clear = self.clearance(pose.x, pose.y)
             if clear < cfg.slow_clearance:
                 speed = max(cfg.min_speed, speed * clear / cfg.slow_clearance)
+        if self.headings is not None:
+            # The profile's heading fits here, a lagging one may not: slow down until the turn catches up.
+            lag = abs(wrap_angle(self._profile_heading(pose) - pose.theta))
+            speed *= max(0.0, 1.0 - lag / HEADING_LAG_STOP) if math.isfinite(lag) else 1.0
         # Slow down to stop on the goal: v = sqrt(2 a d) with a gentle deceleration, and never overshoot a tick.
         speed = min(speed, math.sqrt(2.0 * 0.5 * self.remaining(pose)), 1.2 * to_goal + 0.05)
         if to_goal > 2 * cfg.lookahead:  # the last stretch keeps the heading it arrived with
             self._travel = math.atan2(dy, dx)
         return speed * dx / d, speed * dy / d, False
 
+    def _profile_heading(self, pose: Pose2D) -> float:
+        """The profile's heading at the waypoint nearest the base (searched a little behind the carrot)."""
+        assert self.headings is not None
+        lo = max(self._near, self.index - 12)
+        pts = self.waypoints[lo : self.index + 1]
+        self._near = lo + int(np.argmin(np.hypot(pts[:, 0] - pose.x, pts[:, 1] - pose.y)))
+        return float(self.headings[self._near])
+
+    def _profiled(self, pose: Pose2D) -> bool:
+        """Whether a heading profile covers the base's stretch of the path (NaN: where the profile gave up)."""
+        return self.headings is not None and len(self.headings) > 0 and math.isfinite(self._profile_heading(pose))
+
     def _desired_heading(self, pose: Pose2D) -> float | None:
+        if self._profiled(pose):
+            return self._profile_heading(pose)
         if self.face is not None:
             fx, fy = self.face
             if math.hypot(fx - pose.x, fy - pose.y) < 0.05:
@@ -273,8 +308,8 @@ class BaseMotion:
         error = wrap_angle(want - pose.theta)
         if abs(error) <= cfg.heading_tolerance:
             return 0.0, True
-        if clearance < cfg.turn_clearance and not at_end:
-            return 0.0, False  # no room to swing the corners: turn later
+        if clearance < cfg.turn_clearance and not at_end and not self._profiled(pose):
+            return 0.0, False  # no room to swing the corners: turn later (a heading profile has checked its turns)
         return cfg.turn_gain * error, False
 
     def _clip(self, vx: float, vy: float, wz: float) -> tuple[float, float, float]:

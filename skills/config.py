@@ -20,6 +20,12 @@ class NavigationConfig:
         focus_radius: within this distance of a cached target, verify it with a focused look (m).
         stale_distance: a new detection this far from the cached target replaces it (m).
         recency_weight: weight of the recency map V_T in the exploration score (V_S gets 1 - this).
+        distance_weight: frontier goals are ranked by score less this per metre of path to them
+            (`skills.navigation.frontier`; not in the paper).
+        footprint_padding: the base's 0.74 x 0.50 m rectangle grown by this on every side (m) where headings are
+            checked against the map (`skills.navigation.footprint`), for the pose estimate's and the map's error.
+        local_window: near the base, the frames of the last this many seconds (within 2 m of the camera) replace
+            the memory's obstacle evidence (`skills.navigation.local_layer`, Nav2's local costmap); 0: off.
         footprint_margin: beyond the base's half width (0.25 m, lethal), the margin paths keep where they can (m):
             0.2 puts its edge at the 0.74 x 0.50 m footprint's circumscribed radius, where the base can turn.
         clearance_weight: extra A* cost of a free cell at the inflation's edge (`skills.navigation.costmap`).
@@ -46,7 +52,10 @@ class NavigationConfig:
     focus_radius: float = 2.0
     stale_distance: float = 0.5
     recency_weight: float = 0.5
+    distance_weight: float = 0.03
     footprint_margin: float = 0.2
+    footprint_padding: float = 0.03
+    local_window: float = 8.0
     clearance_weight: int = 40
     clearance_decay: float = 0.3
     object_radius: float = 0.15

@@ -115,6 +115,7 @@ class Explore(SkillLeaf):
         super().__init__(name)
         self.stats: dict[str, int] = {"goals": 0, "unreachable": 0, "blocked": 0, "replans": 0, "nothing_new": 0}
         self.stats["no_frontier"] = 0
+        self.stats["tight_turns"] = 0  # horizons whose headings could not be joined up (`heading_profile`)
         #: Goals that failed, newest last: a frontier near one is not chosen (kept across runs of the node).
         self.failed_goals: list[tuple[float, float]] = []
         self.sweep: Sweep | None = None
@@ -273,7 +274,10 @@ class Explore(SkillLeaf):
         self.path = path.waypoints
         ahead = truncate_path(path.waypoints, (pose.x, pose.y), None, self.nav)
         self.truncated = len(ahead) < len(path.waypoints)
-        self.motion.follow(ahead, clearance=self.planner.clearance)
+        profile = self.planner.headings(pose, ahead)
+        if profile.blocked_at is not None:
+            self.stats["tight_turns"] += 1
+        self.motion.follow(ahead, clearance=self.planner.clearance, headings=profile.headings)
 
     def _ahead(self) -> np.ndarray:
         return np.asarray(self.motion.waypoints[self.motion.index :], np.float64)

@@ -102,7 +102,7 @@ class Navigate(SkillLeaf):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.stats: dict[str, int] = {"plans": 0, "replans": 0, "stale": 0, "blocked": 0}
+        self.stats: dict[str, int] = {"plans": 0, "replans": 0, "stale": 0, "blocked": 0, "tight_turns": 0}
 
     # ------------------------------------------------------------------ start
     def on_start(self) -> Status:
@@ -184,10 +184,12 @@ class Navigate(SkillLeaf):
         ahead = truncate_path(path, base_xy, self.target.xy, self.cfg)
         self.final = docked and len(ahead) == len(path)
         self.rest_length = 0.0 if len(ahead) == len(path) or not len(ahead) else path_length(path[len(ahead) - 1 :])
-        # The base heads along the path, narrow side first: the inflation is its half width, and a base driven
-        # sideways (facing the target) swings its 0.37 m half length into the furniture. It turns to the target
-        # at the docking cell, chosen with room to turn.
-        self.motion.follow(ahead, clearance=self.planning.clearance)
+        # The base heads along the path where its rectangle fits that way, and turns only where the map leaves
+        # room for the turn (`heading_profile`); at the docking cell, chosen with room to turn, it faces the target.
+        profile = self.planning.headings(pose, ahead)
+        if profile.blocked_at is not None:
+            self.stats["tight_turns"] += 1
+        self.motion.follow(ahead, clearance=self.planning.clearance, headings=profile.headings)
         self.stats["plans"] += 1
         self.cycle += 1
 

@@ -9,6 +9,9 @@ search on:
   lethal edge (Nav2's inscribed / circumscribed split: the default margin puts its outer edge at the base's
   circumscribed radius, where it can turn): a path keeps the margin wherever the room allows one, and a 0.62 m
   passage, which the 0.50 m base clears by 6 cm a side, stays open;
+* with the base's rectangle (`footprint`), lethal also where it fits at no heading: the inscribed circle lets
+  the centre squeeze past a corner that the 0.74 m long base cannot take whichever way it faces
+  (`skills.navigation.footprint`, which also picks the headings along a path);
 * closed cells: unknown cells (nothing observed there, so nothing says the floor is free) are not traversed by
   paths; frontier cells are unknown too, so a planner may open the one it aims at (`Costmap.goal_ok`);
 * the cost of entering a free navigable cell, an integer because tcod searches integer graphs:
@@ -32,6 +35,7 @@ import numpy as np
 from scipy.ndimage import distance_transform_edt
 
 from memory.maps2d import GridMaps
+from skills.navigation.footprint import Footprint, fit_table
 
 CARDINAL_COST = 70
 """tcod edge multiplier of a horizontal or vertical step (70 : 99 is 1 : 1.4143, within 0.01 % of sqrt 2)."""
@@ -51,6 +55,8 @@ class Costmap:
         inflation_radius: r in metres, the base's half width (the lethal radius).
         margin: the footprint margin beyond r (m), free at a high cost.
         base_cost: the cost of a free cell far from every obstacle (the minimum of `cost` where positive).
+        headings_fit: (bins // 2, ni, nj) bool, which headings the base's rectangle fits with at each cell
+            (`skills.navigation.footprint.fit_table`), or None for a round base.
     """
 
     grids: GridMaps
@@ -60,6 +66,7 @@ class Costmap:
     inflation_radius: float
     base_cost: int
     margin: float = 0.0
+    headings_fit: np.ndarray | None = None
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -100,6 +107,7 @@ def build_costmap(
     clearance_decay: float = 0.3,
     base_cost: int = 10,
     margin_cost: int = 200,
+    footprint: Footprint | None = None,
 ) -> Costmap:
     """The planning grid of `grids` for a base of the given half width.
 
@@ -112,6 +120,8 @@ def build_costmap(
         clearance_decay: metres over which that extra cost falls by a factor e.
         base_cost: cost of a free cell far from obstacles (>= 1; larger values give the decay finer steps).
         margin_cost: the extra cost of a cell at the lethal edge of the margin (a step there costs ~20 free ones).
+        footprint: the base's rectangle: cells where it fits at no heading are lethal too, and the costmap keeps
+            which headings fit where (`skills.navigation.footprint`). None: a round base of radius `half_width`.
 
     Raises:
         ValueError: the grid's plane is not the world's x-y plane, or a parameter is out of range.
@@ -134,6 +144,10 @@ def build_costmap(
         clearance = np.full(obstacle.shape, math.inf)
     # The tolerance keeps a cell exactly r away lethal despite rounding (3 * 0.1 m is 0.30000000000000004).
     lethal = obstacle | (clearance <= radius + 1e-9)
+    headings_fit = None
+    if footprint is not None:
+        headings_fit = fit_table(obstacle, grids.cell_size, footprint)
+        lethal |= ~headings_fit.any(axis=0)
     free = np.asarray(grids.navigable, bool) & ~lethal
     extra = np.rint(clearance_weight * np.exp(-(np.minimum(clearance, 1e6) - radius - margin) / clearance_decay))
     # In the margin the extra cost rises linearly from clearance_weight at its outer edge to that + margin_cost at
@@ -142,7 +156,7 @@ def build_costmap(
     in_margin = clearance <= radius + margin + 1e-9
     extra = np.where(in_margin, clearance_weight + np.rint(margin_cost * depth), np.minimum(extra, clearance_weight))
     cost = np.where(free, base_cost + extra, 0).astype(np.int32)
-    return Costmap(grids, cost, lethal, clearance, radius, int(base_cost), margin)
+    return Costmap(grids, cost, lethal, clearance, radius, int(base_cost), margin, headings_fit)
 
 
 __all__ = ["CARDINAL_COST", "DIAGONAL_COST", "Costmap", "build_costmap"]

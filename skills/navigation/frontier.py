@@ -7,6 +7,12 @@ bordering a stale or promising region ranks high. Only frontier cells the base c
 from the base; a frontier cell is reached through its best traversable 8-neighbour), and those outside the
 inflated obstacles (the base must be able to stand there). Cells at least d_e from the base come first
 (the set F_t); when there are none, every reachable frontier is a candidate (G_t).
+
+Candidates are ranked by their score less `distance_weight` per metre of path to them (our addition to the
+paper's ranking): V_T saturates within a minute and V_S is flat for a query unlike anything yet seen, so the
+scores of frontiers across the map differ by hundredths, and ranking by score alone sends the base to and fro
+across the room for nothing (measured on S3: goals 6 m apart chosen on 0.001 differences). A distinctly better
+score still wins over a few metres.
 """
 
 from __future__ import annotations
@@ -31,6 +37,8 @@ class FrontierGoal:
         score: its exploration score in [0, 1].
         path_cost: the search cost from the base (tcod units; lower is closer).
         far: whether it lies at least d_e from the base (in F_t).
+        path_m: that cost in metres of free floor (a clearance-weighted path length).
+        value: the ranking value, `score - distance_weight * path_m`.
     """
 
     cell: tuple[int, int]
@@ -38,6 +46,8 @@ class FrontierGoal:
     score: float
     path_cost: int
     far: bool
+    path_m: float = 0.0
+    value: float = 0.0
 
 
 def frontier_scores(
@@ -98,7 +108,7 @@ def explore_goals(
         base_xy: the base's (x, y) (p_t).
         recency: V_T per cell.
         semantic: V_S per cell (of the current query).
-        config: `min_goal_distance` (d_e) and `recency_weight` (w).
+        config: `min_goal_distance` (d_e), `recency_weight` (w) and `distance_weight`.
         score_radius: see `frontier_scores`.
 
     Raises:
@@ -128,8 +138,10 @@ def explore_goals(
     cells, xy, far = cells[keep], xy[keep], far[keep]
     cell_scores = scores[cells[:, 0], cells[:, 1]]
     cell_costs = costs[cells[:, 0], cells[:, 1]]
-    # Best score first; among equal scores the nearer frontier, so ties do not send the base across the map.
-    order = np.lexsort((cell_costs, -cell_scores))
+    path_m = cell_costs / float(CARDINAL_COST * costmap.base_cost) * costmap.grids.cell_size
+    values = cell_scores - config.distance_weight * path_m
+    # Best value first; among equal values the nearer frontier.
+    order = np.lexsort((cell_costs, -values))
     return [
         FrontierGoal(
             (int(cells[k, 0]), int(cells[k, 1])),
@@ -137,6 +149,8 @@ def explore_goals(
             float(cell_scores[k]),
             int(cell_costs[k]),
             bool(far[k]),
+            float(path_m[k]),
+            float(values[k]),
         )
         for k in order
     ]

@@ -5,6 +5,10 @@ Navigate, Explore and Reacquire all plan on the same grid: the memory's obstacle
 with the clearance cost (`skills.navigation.costmap`). The grid is rebuilt only when the memory changed (the
 memory caches its 2D maps until its voxels change) or the base moved, so a leaf may ask for it every tick.
 
+Near the base, the frames of the last seconds replace the memory's obstacle evidence (`local_layer`: the memory's
+map holds walls seen with poses that drifted apart), and the costmap carries the base's rectangle (`footprint`):
+where it fits at no heading is lethal, and `headings` gives a path its heading profile.
+
 The wrist camera does not see the floor right around the base, so those cells stay unknown in the memory's maps;
 but the base stood there. Cells within the base's half width of a place the base has stood (the base pose now,
 and the base position behind each stored observation's camera pose) are free unless an obstacle was seen there:
@@ -27,6 +31,8 @@ from drivers.robot.model import FOOTPRINT_M
 from memory.maps2d import GridMaps
 from skills.config import NavigationConfig
 from skills.navigation.costmap import Costmap, build_costmap
+from skills.navigation.footprint import Footprint, HeadingProfile, heading_profile
+from skills.navigation.local_layer import LocalLayer, LocalLayerConfig
 
 PLAN_CELL_SIZE = 0.05
 """Metres per planning cell: the voxel size, so that 0.62 m passages keep free cells for the base's centre."""
@@ -137,8 +143,15 @@ class PlanningMap:
     cell_size: float = PLAN_CELL_SIZE
     half_width: float = FOOTPRINT_M[1] / 2
     _cached: tuple[Any, Costmap] | None = field(default=None, repr=False)
+    #: The recent frames' obstacle evidence near the base (`skills.navigation.local_layer`); None: the memory's
+    #: map alone.
+    local: LocalLayer | None = None
     #: Points (x, y) where the base touched something the map does not show (a bumper layer, as Nav2's).
     contacts: list[tuple[float, float]] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if self.local is None and self.config.local_window > 0:
+            self.local = LocalLayer(self.memory, LocalLayerConfig(window_s=self.config.local_window))
 
     def mark_contact(self, x: float, y: float) -> None:
         """Remember an obstacle the base touched at (x, y): an obstacle cell there from now on."""
@@ -156,8 +169,11 @@ class PlanningMap:
             return self._cached[1]
         trail = trail_points(self.memory, base)
         margin = max(self.config.blind_radius, self.half_width) + self.cell_size
+        memory_grids = self.memory.grid_maps(self.cell_size)
+        if self.local is not None and len(self.memory):
+            memory_grids = self.local.apply(memory_grids, float(self.memory.last_time))
         grids = with_trail(
-            padded(self.memory.grid_maps(self.cell_size), trail, margin),
+            padded(memory_grids, trail, margin),
             trail,
             self.half_width,
             self.config.blind_radius,
@@ -174,9 +190,15 @@ class PlanningMap:
             footprint_margin=cfg.footprint_margin,
             clearance_weight=cfg.clearance_weight,
             clearance_decay=cfg.clearance_decay,
+            footprint=Footprint(padding=cfg.footprint_padding),
         )
         self._cached = (key, costmap)
         return costmap
+
+    def headings(self, base: Pose2D, waypoints: np.ndarray, final_heading: float | None = None) -> HeadingProfile:
+        """The headings to drive (n, 2) waypoints from `base` with, on the grid of that pose
+        (`skills.navigation.footprint.heading_profile`)."""
+        return heading_profile(self.costmap(base), (base.x, base.y, base.theta), waypoints, final_heading)
 
     def current(self) -> Costmap:
         """The last grid built while the memory has not changed since (whatever base pose it opened), else the

@@ -211,7 +211,8 @@ def test_frontier_goals_prefer_cells_at_least_d_e_away_and_rank_by_score() -> No
     best = goals[0]
     # Next to the far promising patch: its cells j = 50..52 reach 3 cells (score_radius 0.3 m) either side.
     assert best.cell[0] == 30 and 47 <= best.cell[1] <= 55
-    assert [g.score for g in goals] == sorted((g.score for g in goals), reverse=True)
+    assert [g.value for g in goals] == sorted((g.value for g in goals), reverse=True)
+    assert all(g.value == pytest.approx(g.score - config.distance_weight * g.path_m) for g in goals)
 
     # The chosen frontier (unknown, so closed to paths) is still a valid A* goal; a deeper unknown cell is not.
     path = plan_path(costmap, base, best.xy)
@@ -220,6 +221,21 @@ def test_frontier_goals_prefer_cells_at_least_d_e_away_and_rank_by_score() -> No
     with pytest.raises(UnreachableError) as err:
         plan_path(costmap, base, (4.55, 3.05))
     assert err.value.reason == "goal_unknown"
+
+
+def test_among_nearly_equal_scores_the_nearer_frontier_wins_and_a_clearly_better_one_is_worth_a_detour() -> None:
+    obstacle, unknown = frontier_scene()
+    costmap = costmap_of(obstacle, unknown)
+    base = (1.0, 1.0)
+    flat = np.where(unknown, np.nan, 0.60)
+    flat[27:30, 50:53] = 0.61  # a hundredth better, far away
+    goals = explore_goals(costmap, base, flat, flat, NavigationConfig())
+    far_patch = [g for g in goals if 47 <= g.cell[1] <= 55 and g.cell[0] >= 27]
+    assert far_patch and goals[0].path_m < far_patch[0].path_m - 1.0
+    better = flat.copy()
+    better[27:30, 50:53] = 0.9
+    goals = explore_goals(costmap, base, better, better, NavigationConfig())
+    assert 47 <= goals[0].cell[1] <= 55
 
 
 def test_frontier_goals_fall_back_to_all_frontiers_when_none_is_d_e_away() -> None:
