@@ -173,14 +173,20 @@ def choose_target(spec: TrialSpec) -> str:
 
 
 class _WatchedLocalizer:
-    """The session's localizer, unchanged, that asks the human to move the target after its first verified answer."""
+    """The session's localizer, unchanged, that asks the human to move the target after its first verified answer
+    (from retrieval or from given images: Localize's newest frames, Navigate's focused verification)."""
 
     def __init__(self, inner: Any, on_found: Callable[[], None]) -> None:
         self._inner = inner
         self._on_found = on_found
 
     def localize(self, *args: Any, **kwargs: Any) -> Any:
-        outcome = self._inner.localize(*args, **kwargs)
+        return self._watch(self._inner.localize(*args, **kwargs))
+
+    def localize_in_images(self, *args: Any, **kwargs: Any) -> Any:
+        return self._watch(self._inner.localize_in_images(*args, **kwargs))
+
+    def _watch(self, outcome: Any) -> Any:
         if getattr(outcome, "found", False):
             self._on_found()
         return outcome

@@ -4,12 +4,15 @@
 
     <Localize query="{object}" target="{object_target}" error_code="{why}"/>
 
-SUCCESS writes the verified `Target` (position, image, scores, caption, when its image was taken). FAILURE is
-``not_found`` with the stage that gave up (empty memory, no matching voxel, nothing detected or verified), so
-the tree explores. When the blackboard already holds a target of the same query with rejected places (where
-Navigate found it gone), candidates within `stale_distance` of them are passed over: a look-alike standing where
-the object was is not it. The localizer runs within the tick: retrieval and detection take milliseconds; a remote
-verifier's round trip blocks that one tick (README: simplifications).
+SUCCESS writes the verified `Target` (position, image, scores, caption, when its image was taken). When retrieval
+brings no image that shows the query, the newest `recent_images` stored frames are searched too (detection and
+verification without retrieval, `HybridLocalizer.localize_in_images`): a small object seen from afar covers too few
+pixels of an image patch to give any voxel its feature, yet the detector finds it in the frame (our addition; the
+paper retrieves only). FAILURE is ``not_found`` with the stage that gave up (empty memory, no matching voxel,
+nothing detected or verified), so the tree explores. When the blackboard already holds a target of the same query
+with rejected places (where Navigate found it gone), candidates within `stale_distance` of them are passed over: a
+look-alike standing where the object was is not it. The localizer runs within the tick: retrieval and detection take
+milliseconds; a remote verifier's round trip blocks that one tick (README: simplifications).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from dream_bt.errors import TreeRuntimeError
 from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
 from dream_bt.nodes.base import Status
 from skills.leaf import SkillLeaf, config_port, query_port, target_port
+from skills.observe import recent_image_ids
 from skills.target import Target
 
 
@@ -37,6 +41,11 @@ class Localize(SkillLeaf):
             required=False,
         ),
         "stale_distance": config_port("navigation", "stale_distance", "radius of a rejected place (m)"),
+        "recent_images": PortInformation(
+            data_type=int,
+            default_value=24,
+            description="when retrieval finds nothing, detect in this many newest stored frames (0: retrieval only)",
+        ),
     }
     OUTPUT_PORTS: dict[str, PortInformation] = {ERROR_CODE_PORT: error_code_port()}
     INOUT_PORTS: ClassVar[frozenset[str]] = frozenset({"target"})
@@ -45,13 +54,29 @@ class Localize(SkillLeaf):
         query = str(self.read("query"))
         rejected = self._rejected(query)
         self.feedback(f"localizing '{query}' in {len(self.memory)} voxels")
-        outcome = self.localizer.localize(query, exclude=rejected, exclude_radius=self.navigation.stale_distance)
-        if not outcome.found:
+        radius = self.navigation.stale_distance
+        outcome = self.localizer.localize(query, exclude=rejected, exclude_radius=radius)
+        recent = int(self.read("recent_images"))
+        if not outcome.found and recent > 0:
+            ids = recent_image_ids(self.memory, count=recent)
+            newest = self.localizer.localize_in_images(query, ids, exclude=rejected, exclude_radius=radius)
+            if not newest.found:
+                self.fail("not_found", f"'{query}' not found: {outcome.reason}; {newest.reason}")
+            self.stats["in_recent"] += 1
+            outcome = newest
+        elif not outcome.found:
             self.fail("not_found", f"'{query}' not found: {outcome.reason}")
+        else:
+            self.stats["retrieved"] += 1
         seen_at = self._image_time(outcome.image_id)
         self.target = Target.from_localization(outcome, seen_at).rejecting(*rejected)
         self.feedback(f"found {self.target} in image {outcome.image_id} ({len(outcome.images_tried)} tried)")
         return Status.SUCCESS
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        #: Targets found through retrieval, and in the newest frames when retrieval did not find it.
+        self.stats: dict[str, int] = {"retrieved": 0, "in_recent": 0}
 
     def on_success(self) -> None:
         self.write("target", self.target)

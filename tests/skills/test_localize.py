@@ -6,12 +6,15 @@ what it saw, for what is not in the room, and on an empty memory. Ground truth o
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from typing import Any
 
 import pytest
 
 from dream_bt.testing.leaf import tick_leaf
 from dream_bt.testing.sim import sim_session, true_position
+from memory.localizer.pipeline import HybridLocalizer, LocalizationTrace, NotFound
 from skills.session import SimSession
 from skills.target import Target
 
@@ -72,3 +75,28 @@ def test_places_where_the_target_was_judged_gone_are_passed_over(looked_around: 
         assert run.outputs["t"].rejected == (first.xy,)  # the rejected places travel with the target
     else:
         assert run.error_code == "not_found"
+
+
+class _RetrievalMisses:
+    """The session's localizer, except that retrieval never finds anything (as for an object too small to give any
+    voxel its feature): only the detector on the stored frames can find it."""
+
+    def __init__(self, localizer: HybridLocalizer) -> None:
+        self._localizer = localizer
+
+    def localize(self, query: str, **_: Any) -> NotFound:
+        return NotFound(query, "no voxel matches", [], LocalizationTrace(query))
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._localizer, name)
+
+
+def test_what_retrieval_misses_is_found_in_the_newest_frames(looked_around: SimSession) -> None:
+    session = dataclasses.replace(looked_around, localizer=_RetrievalMisses(looked_around.localizer))  # type: ignore[arg-type]
+    run = tick_leaf('<Localize query="blue mug" target="{t}"/>', session)
+    assert run.status == "SUCCESS", run.message
+    assert math.dist(run.outputs["t"].position, true_position(session, "blue mug")) < 0.25
+
+    run = tick_leaf('<Localize query="blue mug" target="{t}" recent_images="0"/>', session)
+    assert run.status == "FAILURE" and run.error_code == "not_found"
+    assert "no voxel matches" in run.message  # retrieval's reason, and no second search
