@@ -14,7 +14,9 @@ within d_m) before it re-senses and replans. It also replans when the rest of th
 obstacle, and after a contact or a stall (``blocked`` after `MAX_BLOCKED` in a row). A goal the map cannot reach
 fails ``unreachable`` with the planner's reason. While no docking cell exists yet (the floor near a far target
 not yet seen: unknown cells are not navigable) the horizon drives towards the reachable cell nearest to the target
-and re-senses (`skills.navigation.approach.approach_path`); ``unreachable`` once no cell brings the base nearer.
+and re-senses (`skills.navigation.approach.approach_path`); ``unreachable`` once no cell brings the base nearer,
+unless the base already stands within the arrival distance with a free line of sight: then it verifies from
+there (our addition: a counter's edge smeared by drift can hide every cell within d_m).
 
 Within `focus_radius` of the target the base faces it and the wrist camera tilts towards it, and every new frame
 is checked (focused verification): a verified detection within `stale_distance` refines the target (written back
@@ -44,7 +46,7 @@ from skills.leaf import SkillLeaf, config_port, target_port
 from skills.navigation.approach import ADJUSTMENTS, approach_path, base_stopped, pitch_towards
 from skills.navigation.astar import UnreachableError
 from skills.navigation.costmap import Costmap
-from skills.navigation.docking import plan_docking
+from skills.navigation.docking import local_free, plan_docking
 from skills.navigation.horizon import path_length, truncate_path
 from skills.navigation.planner import PlanningMap
 from skills.observe import Sighting, SightingVote, box_fully_visible, expected_in_view, look_for, recent_image_ids
@@ -78,6 +80,10 @@ object's voxels smear by a cell or two, so the obstacle cells right around it ar
 DOCKING_MARGIN_M = 0.1
 """A docking point this much nearer than d_m is preferred: the margin for a target localized a little off."""
 
+LOOK_HALF_ANGLE = math.radians(20.0)
+"""A look whose turn was blocked still looks when the base faces the target within this angle (well inside the
+wrist camera's horizontal half field of view)."""
+
 TURN_CLEARANCE_M = 0.45
 """A docking cell this far from obstacles lets the 0.74 x 0.50 m base turn in place (its circumscribed radius)."""
 
@@ -102,7 +108,14 @@ class Navigate(SkillLeaf):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.stats: dict[str, int] = {"plans": 0, "replans": 0, "stale": 0, "blocked": 0, "tight_turns": 0}
+        self.stats: dict[str, int] = {
+            "plans": 0,
+            "replans": 0,
+            "stale": 0,
+            "blocked": 0,
+            "tight_turns": 0,
+            "docked_in_place": 0,
+        }
 
     # ------------------------------------------------------------------ start
     def on_start(self) -> Status:
@@ -179,6 +192,9 @@ class Navigate(SkillLeaf):
             try:
                 path = approach_path(costmap, base_xy, self.target.xy).waypoints
             except UnreachableError as no_approach:
+                if self._in_reach_here(costmap, base_xy):
+                    self._dock_here(str(error))
+                    return
                 self.fail("unreachable", f"{self.target} cannot be reached: {error}; {no_approach}")
             docked = False
         ahead = truncate_path(path, base_xy, self.target.xy, self.cfg)
@@ -186,12 +202,36 @@ class Navigate(SkillLeaf):
         self.rest_length = 0.0 if len(ahead) == len(path) or not len(ahead) else path_length(path[len(ahead) - 1 :])
         # The base heads along the path where its rectangle fits that way, and turns only where the map leaves
         # room for the turn (`heading_profile`); at the docking cell, chosen with room to turn, it faces the target.
-        profile = self.planning.headings(pose, ahead)
+        # On the last leg it arrives facing the target (the omnidirectional base turns on the way, where it fits).
+        facing = None
+        if self.final and len(ahead):
+            end = ahead[-1]
+            facing = math.atan2(self.target.xy[1] - end[1], self.target.xy[0] - end[0])
+        profile = self.planning.headings(pose, ahead, final_heading=facing)
         if profile.blocked_at is not None:
             self.stats["tight_turns"] += 1
         self.motion.follow(ahead, clearance=self.planning.clearance, headings=profile.headings)
         self.stats["plans"] += 1
         self.cycle += 1
+
+    def _in_reach_here(self, costmap: Costmap, base_xy: tuple[float, float]) -> bool:
+        """Whether the base already stands within the arrival distance of the target with a free line of sight,
+        so that looking from here can meet the paper's criterion although the map shows no docking cell (the
+        furniture's edge smeared by a cell or two of drift hides the ring within d_m)."""
+        if self.target.distance_xy(base_xy) > self.cfg.arrival_distance - DOCKING_MARGIN_M:
+            return False
+        cell = np.asarray([costmap.cell_of(base_xy)])
+        sight = self.target.position[2] - costmap.grids.floor_height
+        radius = self.cfg.object_radius + CORRIDOR_SLACK_M
+        return bool(local_free(costmap, cell, self.target.xy, radius, sight)[0])
+
+    def _dock_here(self, why: str) -> None:
+        """Verify from where the base stands (see `_in_reach_here`)."""
+        self.stats["docked_in_place"] += 1
+        self.feedback(f"no docking cell on the map ({why}); verifying from here, within reach")
+        self.final = True
+        self.rest_length = 0.0
+        self._start_docking()
 
     def _docking_path(self, costmap: Costmap, base_xy: tuple[float, float]) -> np.ndarray:
         """The path to the docking point: one within `DOCKING_MARGIN_M` less than d_m first, so that a target
@@ -323,6 +363,7 @@ class Navigate(SkillLeaf):
     def _start_docking(self) -> None:
         self.phase = "dock"
         self.look = 0
+        self.dock_sightings = 0
         self._next_look()
 
     def _next_look(self) -> None:
@@ -339,6 +380,12 @@ class Navigate(SkillLeaf):
     def _dock_poll(self) -> Status:
         result = self.motion.step()
         to_target = self.target.distance_xy(self._base_xy())
+        if result == MotionResult.BLOCKED:
+            # The turn for this look met something (a corner swinging into furniture): look from the heading it
+            # reached if the target is still in the camera's view, else try the next look.
+            self.stats["blocked"] += 1
+            if abs(self._facing_error()) > LOOK_HALF_ANGLE:
+                return self._look_again(f"turn blocked ({self.motion.blocked_reason})")
         if result == MotionResult.RUNNING:
             self.feedback(f"at the docking point, {to_target:.2f} m from the target: turning for look {self.look + 1}")
             return Status.RUNNING
@@ -359,6 +406,7 @@ class Navigate(SkillLeaf):
             self.feedback(f"at the docking point: waiting for a still frame (look {self.look + 1})")
             return Status.RUNNING
         self.look_frames += 1
+        self.dock_sightings += sighting.found is not None
         self.vote.add(sighting.found, self._expected(sighting) > 0)
         confirmed = self.vote.confirmed()
         if confirmed is None:
@@ -388,10 +436,21 @@ class Navigate(SkillLeaf):
     def _look_again(self, why: str) -> Status:
         self.look += 1
         if self.look >= len(ADJUSTMENTS):
-            self.fail("not_found", f"{self.target} never confirmed in full view from the docking point ({why})")
+            message = f"{self.target} never confirmed in full view from the docking point ({why})"
+            if not self.dock_sightings:
+                # Every look at it verified nothing: it is not there (or hidden from here): stale, so that the
+                # tree's recovery does not send the base back to the same place.
+                self._gone(f"{message}: not seen in any look")
+            self.fail("not_found", message)
         self._next_look()
         self.feedback(f"at the docking point: {why}, look {self.look + 1}/{len(ADJUSTMENTS)}")
         return Status.RUNNING
+
+    def _facing_error(self) -> float:
+        """Radians between the base's heading and the direction to the target."""
+        pose = self.motion.pose()
+        tx, ty = self.target.xy
+        return math.remainder(math.atan2(ty - pose.y, tx - pose.x) - pose.theta, 2 * math.pi)
 
     def _fully_visible(self, found: Target) -> bool:
         if found.box is None:

@@ -20,6 +20,7 @@ from drivers.interfaces import Pose2D
 from skills.config import NavigationConfig
 from skills.navigation.astar import UNREACHED, PlannedPath, UnreachableError, search_from
 from skills.navigation.costmap import Costmap
+from skills.navigation.footprint import heading_bin, heading_table
 
 
 @dataclass(frozen=True)
@@ -81,6 +82,19 @@ def local_free(
     return ~blocked.any(axis=1)
 
 
+def facing_fits(costmap: Costmap, cells: np.ndarray, target_xy: tuple[float, float]) -> np.ndarray:
+    """(n,) bool: whether the base's footprint fits at each candidate cell when it faces the object (all True on a
+    costmap without a footprint table)."""
+    cells = np.asarray(cells, np.int64).reshape(-1, 2)
+    if costmap.headings_fit is None or not len(cells):
+        return np.ones(len(cells), bool)
+    centres = costmap.world_of(cells)
+    yaw = np.arctan2(target_xy[1] - centres[:, 1], target_xy[0] - centres[:, 0])
+    bins = 2 * costmap.headings_fit.shape[0]
+    table = heading_table(costmap, centres, bins)
+    return table[np.arange(len(cells)), heading_bin(yaw, bins)]
+
+
 def plan_docking(
     costmap: Costmap,
     base_xy: tuple[float, float],
@@ -99,7 +113,8 @@ def plan_docking(
         config: `docking_distance` (d_m).
         object_radius: metres around the object whose obstacle cells are its own (see `local_free`).
         turn_clearance: prefer reachable candidates at least this far from obstacles (m), where the rectangular
-            base can turn in place to face the object; the others are used only when none is that clear.
+            base can turn in place for another look; and, on a costmap with a footprint table, candidates where
+            the footprint fits facing the object (`facing_fits`) before those where it does not.
         sight_height: the object's height above the floor, for the corridor check (see `local_free`).
 
     Raises:
@@ -129,9 +144,15 @@ def plan_docking(
         raise UnreachableError(
             "no_path", f"none of the {len(cells)} docking candidates near {target_xy} is reachable from {base_xy}"
         )
-    roomy = (costmap.clearance[cells[:, 0], cells[:, 1]] >= turn_clearance) & (dist < UNREACHED)
-    if roomy.any():
-        cells, dist = cells[roomy], dist[roomy]
+    reached = dist < UNREACHED
+    roomy = costmap.clearance[cells[:, 0], cells[:, 1]] >= turn_clearance
+    facing = facing_fits(costmap, cells, target_xy)
+    # Best: the base fits there facing the object and can turn for a second look; then: it fits facing the object
+    # (the heading profile turns it on the way in); then any reachable candidate.
+    for preferred in (reached & roomy & facing, reached & facing, reached & roomy):
+        if preferred.any():
+            cells, dist = cells[preferred], dist[preferred]
+            break
     best = cells[int(np.argmin(dist))]
     cell = (int(best[0]), int(best[1]))
     path = tree.path_to(cell)
@@ -140,4 +161,4 @@ def plan_docking(
     return DockingPlan(pose, path, len(cells))
 
 
-__all__ = ["DockingPlan", "local_free", "plan_docking"]
+__all__ = ["DockingPlan", "facing_fits", "local_free", "plan_docking"]

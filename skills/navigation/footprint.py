@@ -70,6 +70,12 @@ def bin_headings(bins: int = HEADING_BINS) -> np.ndarray:
     return -math.pi + 2 * math.pi * np.arange(bins) / bins
 
 
+def heading_bin(theta: float | np.ndarray, bins: int = HEADING_BINS) -> np.ndarray:
+    """The index of the `bin_headings` bin nearest to each heading (rad)."""
+    step = 2 * math.pi / bins
+    return np.rint((np.asarray(theta, np.float64) + math.pi) / step).astype(np.int64) % bins
+
+
 def fit_table(
     obstacle: np.ndarray, cell_size: float, footprint: Footprint | None = None, bins: int = HEADING_BINS
 ) -> np.ndarray:
@@ -126,7 +132,7 @@ def fits(costmap: Costmap, x: float, y: float, theta: float) -> bool:
         raise ValueError("the costmap has no footprint table (build_costmap(footprint=...))")
     bins = 2 * table.shape[0]
     row = heading_table(costmap, np.array([[x, y]]), bins)[0]
-    return bool(row[int(np.argmin(_angle_between(bin_headings(bins), theta)))])
+    return bool(row[int(heading_bin(theta, bins))])
 
 
 @dataclass(frozen=True)
@@ -202,7 +208,7 @@ def heading_profile(
     theta = bin_headings(bins)
     step = 2 * math.pi / bins
     free = heading_table(costmap, np.vstack([np.asarray(start[:2], np.float64), pts]), bins)
-    start_bin = int(np.argmin(_angle_between(theta, start[2])))
+    start_bin = int(heading_bin(start[2], bins))
     free[0, start_bin] = True
     cost = np.full(bins, np.inf)
     cost[start_bin] = 0.0
@@ -244,6 +250,7 @@ __all__ = [
     "bin_headings",
     "fit_table",
     "fits",
+    "heading_bin",
     "heading_profile",
     "heading_table",
     "travel_directions",

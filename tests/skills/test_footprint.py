@@ -16,12 +16,14 @@ from memory.maps2d import GridMaps
 from skills.base_motion import MotionResult
 from skills.navigation import build_costmap, plan_path
 from skills.navigation.costmap import Costmap
+from skills.navigation.docking import facing_fits
 from skills.navigation.footprint import (
     HEADING_BINS,
     Footprint,
     bin_headings,
     fit_table,
     fits,
+    heading_bin,
     heading_profile,
     heading_table,
 )
@@ -60,6 +62,27 @@ def test_in_a_slot_only_the_headings_through_it_fit() -> None:
     assert fits(costmap, 2.0, 2.025, math.pi / 2) and not fits(costmap, 2.0, 2.025, 0.0)
     # the table is symmetric under a half turn, like the rectangle
     assert np.array_equal(table[: HEADING_BINS // 2], table[HEADING_BINS // 2 :])
+
+
+def test_a_heading_falls_in_its_nearest_bin_across_the_half_turn() -> None:
+    theta = bin_headings()
+    wanted = np.linspace(-3 * math.pi, 3 * math.pi, 721)
+    nearest = np.argmin(np.abs(np.angle(np.exp(1j * (theta[None, :] - wanted[:, None])))), axis=1)
+    got = heading_bin(wanted)
+    # a heading half-way between two bins may go to either
+    step = 2 * math.pi / HEADING_BINS
+    off = np.abs(np.angle(np.exp(1j * (theta[got] - wanted))))
+    assert np.all(off <= step / 2 + 1e-9)
+    assert np.mean(got == nearest) > 0.99
+    assert heading_bin(math.pi) == heading_bin(-math.pi) == 0
+
+
+def test_in_a_slot_the_base_fits_facing_an_object_through_it_but_not_one_beside_it() -> None:
+    costmap = costmap_of(wall_with_slot(13))
+    slot = np.array([cell(2.0, 2.025)])
+    assert facing_fits(costmap, slot, (2.0, 3.0))[0]  # north, through the slot
+    assert not facing_fits(costmap, slot, (3.0, 2.025))[0]  # east, along the wall
+    assert facing_fits(costmap_of(wall_with_slot(13), footprint=None), slot, (3.0, 2.025))[0]  # no table: all fit
 
 
 def test_cells_the_rectangle_fits_at_no_heading_are_lethal_though_the_inscribed_circle_fits() -> None:
