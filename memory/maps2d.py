@@ -207,13 +207,21 @@ class Maps2D:
         """The obstacle / navigable / frontier grids (cached until the voxel map changes)."""
         return self._layout(voxels, cell_size).grids
 
-    def recency(self, voxels: VoxelMap, now: float, cell_size: float | None = None) -> np.ndarray:
-        """V_T per cell: σ(β_T (T* − μ_T)) with T* = max over the cell's voxels of (now − t); NaN where empty."""
+    def recency(
+        self, voxels: VoxelMap, now: float, cell_size: float | None = None, newest: bool = False
+    ) -> np.ndarray:
+        """V_T per cell: σ(β_T (T* − μ_T)) with T* = max over the cell's voxels of (now − t); NaN where empty.
+
+        Args:
+            newest: take T* = min over the voxels instead: how long since *anything* in the cell was seen (a table
+                whose top was just seen is fresh though its legs were seen long ago), for revisiting known places.
+        """
         lay = self._layout(voxels, cell_size)
         out = np.full(lay.grids.obstacle.size, np.nan)
         if lay.starts.size:
-            t_min = np.minimum.reduceat(voxels.times(lay.slots), lay.starts)
-            out[lay.cells] = _sigmoid(self.config.beta_t * ((now - t_min) - self.config.mu_t))
+            times = voxels.times(lay.slots)
+            t_cell = np.maximum.reduceat(times, lay.starts) if newest else np.minimum.reduceat(times, lay.starts)
+            out[lay.cells] = _sigmoid(self.config.beta_t * ((now - t_cell) - self.config.mu_t))
         return out.reshape(lay.grids.shape)
 
     def semantic(self, voxels: VoxelMap, query: np.ndarray, cell_size: float | None = None) -> np.ndarray:

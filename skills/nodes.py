@@ -20,6 +20,7 @@ from skills.leaves.localize import Localize
 from skills.leaves.look_around import LookAround
 from skills.leaves.navigate import Navigate
 from skills.leaves.reacquire import Reacquire
+from skills.leaves.revisit import Revisit
 
 if TYPE_CHECKING:
     from dream_bt.registry import NodeRegistry
@@ -38,7 +39,7 @@ def _target(direction: str, description: str) -> PortModel:
 
 
 #: The implemented skill leaves.
-LEAF_CLASSES: tuple[type[BTNode], ...] = (Explore, Localize, LookAround, Navigate, Reacquire)
+LEAF_CLASSES: tuple[type[BTNode], ...] = (Explore, Localize, LookAround, Navigate, Reacquire, Revisit)
 
 #: The skill leaves still to come: their models, and why they cannot run yet.
 SKILL_MODELS: tuple[tuple[NodeModel, str], ...] = (

@@ -4,7 +4,8 @@
   The runner writes the parsed instruction to the root blackboard: {pick} and {place}.
   Recovery is tree structure (Nav2 style):
     - AcquireTarget: the memory first (Localize); if it does not know, look around where the robot stands and ask
-      again; then explore frontiers until it does.
+      again; then explore frontiers until it does (once no frontier is left, look again where the memory is
+      oldest: Revisit, our addition for a target moved onto furniture mapped before).
     - ApproachTarget: navigate to a docking point; when the target is not where memory said (a human moved
       it), Reacquire it nearby, or explore again, then navigate again.
     - a failed Pickup or Place is followed by Reacquire and a new approach.
@@ -53,7 +54,11 @@
       </Sequence>
       <RetryUntilSuccessful name="explore_until_found" num_attempts="12">
         <Sequence name="explore_step">
-          <Explore name="explore" query="{query}" min_goal_distance="0.85"/>
+          <Fallback name="explore_or_revisit">
+            <Explore name="explore" query="{query}" min_goal_distance="0.85" error_code="{explore_failure}"/>
+            <Revisit name="revisit" query="{query}" min_goal_distance="0.85"
+                     _skipIf="explore_failure != 'no_frontier'"/>
+          </Fallback>
           <Localize name="localize_after_explore" query="{query}" target="{target}"/>
         </Sequence>
       </RetryUntilSuccessful>

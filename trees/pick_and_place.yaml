@@ -98,10 +98,19 @@ trees:
           - Sequence:
               name: explore_step
               children:
-              - Explore:
-                  name: explore
-                  query: '{query}'
-                  min_goal_distance: '0.85'
+              - Fallback:
+                  name: explore_or_revisit
+                  children:
+                  - Explore:
+                      name: explore
+                      query: '{query}'
+                      min_goal_distance: '0.85'
+                      error_code: '{explore_failure}'
+                  - Revisit:
+                      name: revisit
+                      query: '{query}'
+                      min_goal_distance: '0.85'
+                      _skipIf: explore_failure != 'no_frontier'
               - Localize:
                   name: localize_after_explore
                   query: '{query}'

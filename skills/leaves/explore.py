@@ -21,6 +21,12 @@ still unexplored. A goal that the camera saw on the way is replaced by the next 
 goals per run; the last is driven to even if seen. At the goal it looks around (`skills.sweep`, as LookAround) and
 succeeds if the memory's known cells grew.
 
+Two additions to the paper's exploration. A frontier is never seen, so its V_T is 1 and the ranking among
+frontiers is semantic and by distance (`skills.navigation.frontier`). When frontier cells exist but none is
+reachable on the map (a doorway that drift smeared shut: walls merged from drifted poses stand 0.2 m thick), the
+leaf drives to the reachable cell nearest to the nearest of them and looks around there, where the local layer's
+fresh frames can open the doorway; a frontier still unknown after its look is not chosen again soon.
+
 FAILURE reasons: ``no_frontier`` (no reachable frontier is left: the reachable world is explored, or every
 frontier failed before), ``nothing_new`` (the run ended without the known area growing), ``blocked`` (contacts
 three times in one run), ``unreachable`` (the base itself is off the map). Goals that failed (unreachable or
@@ -40,9 +46,10 @@ from skills.base_motion import BaseMotion, FollowConfig, MotionResult
 from skills.camera_view import look_configuration, move_arm
 from skills.config import NavigationConfig
 from skills.leaf import SkillLeaf, config_port, query_port
+from skills.navigation.approach import approach_path
 from skills.navigation.astar import PlannedPath, UnreachableError, plan_path
 from skills.navigation.costmap import Costmap
-from skills.navigation.frontier import FrontierGoal, explore_goals
+from skills.navigation.frontier import FrontierGoal, explore_goals, unreached_frontiers
 from skills.navigation.horizon import truncate_path
 from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap
 from skills.sweep import Sweep, look_around_phases
@@ -69,6 +76,9 @@ a frontier."""
 KNOWN_AROUND = 0.4
 """The part of that ring that must be known; less means a fresh start, and the leaf looks around first (a forward
 view alone knows a sixth of it, a look-around most of it)."""
+
+MAX_APPROACH_TRIES = 5
+"""Unreached frontiers (at least 1 m apart, nearest first) tried for an approach goal before giving up."""
 
 MAX_BLOCKS = 3
 """Contacts or stalls in one run before the leaf gives up as ``blocked``."""
@@ -99,6 +109,13 @@ def on_grid(values: np.ndarray, origin: np.ndarray, costmap: Costmap) -> np.ndar
 class Explore(SkillLeaf):
     """Frontier exploration on the recency and semantic value maps: drive to the best frontier, look around."""
 
+    GOAL = "frontier"
+    """What a goal is called in the feedback."""
+    HEADING = "exploring frontier"
+    VERB = "explore"
+    NONE_LEFT = "no_frontier"
+    """The failure reason when no goal is left."""
+
     INPUT_PORTS: dict[str, PortInformation] = {
         "query": query_port("what the exploration looks for (biases the semantic value map)"),
         "min_goal_distance": config_port(
@@ -114,7 +131,8 @@ class Explore(SkillLeaf):
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.stats: dict[str, int] = {"goals": 0, "unreachable": 0, "blocked": 0, "replans": 0, "nothing_new": 0}
-        self.stats["no_frontier"] = 0
+        self.stats[self.NONE_LEFT] = 0
+        self.stats["approaches"] = 0  # runs that headed for a frontier the map did not connect
         self.stats["tight_turns"] = 0  # horizons whose headings could not be joined up (`heading_profile`)
         #: Goals that failed, newest last: a frontier near one is not chosen (kept across runs of the node).
         self.failed_goals: list[tuple[float, float]] = []
@@ -129,13 +147,14 @@ class Explore(SkillLeaf):
             self.robot.base, self.robot.slam, self.robot.clock, FollowConfig(cruise_speed=nav.cruise_speed)
         )
         self.sweep = None
+        self.frontier_beyond = (math.nan, math.nan)
         self.goals_this_run = 0
         self.blocks = 0
         self.ticks = 0
         self.known_before = self._known_cells()
         query = str(self.read("query"))
         self.query_feature = np.asarray(self.localizer.text_encoder.encode([query]), np.float32)[0]
-        if not self._map_around_base():
+        if self._look_first():
             # Nothing mapped under the base yet (a fresh start): looking around here is the first exploration.
             return self._look_around()
         move_arm(self.robot.arm, look_configuration(nav.drive_pitch))
@@ -147,7 +166,7 @@ class Explore(SkillLeaf):
         if self.sweep is not None:
             if self.sweep.step():
                 return self._finish()
-            where = f"at frontier {self.goals_this_run}" if self.goals_this_run else "where the base stands"
+            where = f"at {self.GOAL} {self.goals_this_run}" if self.goals_this_run else "where the base stands"
             self.feedback(f"{where}: {self.sweep.describe()}")
             return Status.RUNNING
         result = self.motion.step()
@@ -158,10 +177,17 @@ class Explore(SkillLeaf):
         horizon_done = result == MotionResult.ARRIVED or (self.truncated and self.motion.remaining() < REPLAN_AHEAD)
         if horizon_done or (self.ticks % CHECK_EVERY == 0 and not self.planner.is_obstacle_free(self._ahead())):
             self._replan()
-        self.feedback(
-            f"exploring frontier {self.rank + 1}/{self.candidates} (score {self.goal.score:.2f}), "
-            f"{self._to_go():.1f} m to go"
-        )
+        if self.goal.approach:
+            fx, fy = self.frontier_beyond
+            self.feedback(
+                f"heading for the frontier at ({fx:.1f}, {fy:.1f}) the map does not connect yet, "
+                f"{self._to_go():.1f} m to go"
+            )
+        else:
+            self.feedback(
+                f"{self.HEADING} {self.rank + 1}/{self.candidates} (score {self.goal.score:.2f}), "
+                f"{self._to_go():.1f} m to go"
+            )
         return Status.RUNNING
 
     def stop_motion(self) -> None:
@@ -171,6 +197,10 @@ class Explore(SkillLeaf):
     def _known_cells(self) -> int:
         grids = self.memory.grid_maps(PLAN_CELL_SIZE)
         return int((~np.asarray(grids.unknown, bool)).sum()) if len(self.memory) else 0
+
+    def _look_first(self) -> bool:
+        """Whether to look around where the base stands before choosing a goal."""
+        return not self._map_around_base()
 
     def _map_around_base(self) -> bool:
         """Whether the memory knows a good part (`KNOWN_AROUND`) of the ring from `blind_radius` to
@@ -206,24 +236,64 @@ class Explore(SkillLeaf):
         """
         pose = self.motion.pose()
         costmap = self.planner.costmap(pose)
-        now = self.now()
-        grids = self.memory.grid_maps(PLAN_CELL_SIZE)
-        recency = on_grid(self.memory.recency_map(now, PLAN_CELL_SIZE), grids.origin, costmap)
-        semantic = on_grid(self.memory.semantic_map(self.query_feature, PLAN_CELL_SIZE), grids.origin, costmap)
         try:
-            goals = explore_goals(costmap, (pose.x, pose.y), recency, semantic, self.nav, self.nav.score_radius)
+            goals = self._goals(costmap)
         except UnreachableError as error:
-            if error.reason == "no_frontier":
-                self.stats["no_frontier"] += 1
-                self.fail("no_frontier", f"nothing left to explore: {error}")
+            approach = self._approach_goal(costmap) if error.reason == self.NONE_LEFT else None
+            if approach is not None:
+                return [approach]
+            if error.reason == self.NONE_LEFT:
+                self.stats[self.NONE_LEFT] += 1
+                self.fail(self.NONE_LEFT, f"nothing left to {self.VERB}: {error}")
             self.fail("unreachable", f"cannot plan from the base: {error}")
         fresh = [goal for goal in goals if not self._excluded(goal.xy)]
         if not fresh:
-            # Every reachable frontier lies near a goal that failed: forget them, so a later run tries again.
+            # Every reachable goal lies near a goal that failed: forget them, so a later run tries again.
             self.failed_goals.clear()
-            self.stats["no_frontier"] += 1
-            self.fail("no_frontier", f"the {len(goals)} reachable frontier cells all lie near goals that failed")
+            self.stats[self.NONE_LEFT] += 1
+            self.fail(self.NONE_LEFT, f"the {len(goals)} reachable {self.GOAL} cells all lie near goals that failed")
         return fresh
+
+    def _approach_goal(self, costmap: Costmap) -> FrontierGoal | None:
+        """With no frontier reachable but some on the map, the reachable cell nearest to one of the nearest of them
+        (`skills.navigation.approach.approach_path`), or None. A doorway that drift smeared shut on the map opens
+        when the base comes near it (the local layer's fresh frames): our addition to the paper's exploration."""
+        pose = self.motion.pose()
+        base = np.array([pose.x, pose.y])
+        unreached = unreached_frontiers(costmap, (pose.x, pose.y))
+        tried: list[np.ndarray] = []
+        for k in np.argsort(np.linalg.norm(unreached - base, axis=1)):
+            xy = unreached[k]
+            if self._excluded((float(xy[0]), float(xy[1]))) or any(np.hypot(*(xy - t)) < 1.0 for t in tried):
+                continue
+            if len(tried) >= MAX_APPROACH_TRIES:
+                break
+            tried.append(xy)
+            try:
+                end = approach_path(costmap, (pose.x, pose.y), (float(xy[0]), float(xy[1]))).waypoints[-1]
+            except UnreachableError:
+                continue
+            self.stats["approaches"] += 1
+            self.frontier_beyond = (float(xy[0]), float(xy[1]))
+            return FrontierGoal(costmap.cell_of(end), (float(end[0]), float(end[1])), 0.0, 0, True, approach=True)
+        return None
+
+    def _value_maps(self, costmap: Costmap, newest: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """(V_T, V_S) on the planning grid (`newest`: see `memory.maps2d.Maps2D.recency`)."""
+        grids = self.memory.grid_maps(PLAN_CELL_SIZE)
+        recency = self.memory.recency_map(self.now(), PLAN_CELL_SIZE, newest=newest)
+        semantic = self.memory.semantic_map(self.query_feature, PLAN_CELL_SIZE)
+        return on_grid(recency, grids.origin, costmap), on_grid(semantic, grids.origin, costmap)
+
+    def _goals(self, costmap: Costmap) -> list[FrontierGoal]:
+        """The goal candidates, best first (frontier goals, Eq. explore_goals).
+
+        Raises:
+            UnreachableError: none, or the base's own reasons.
+        """
+        pose = self.motion.pose()
+        recency, semantic = self._value_maps(costmap)
+        return explore_goals(costmap, (pose.x, pose.y), recency, semantic, self.nav, self.nav.score_radius)
 
     def _choose_goal(self) -> None:
         """Head for the best frontier goal that A* reaches (a new goal of this run)."""
@@ -242,7 +312,12 @@ class Explore(SkillLeaf):
             self.stats["goals"] += 1
             self._follow(path)
             return
-        self.fail("no_frontier", f"none of the {min(len(goals), 10)} best frontier goals has a path")
+        self.fail(self.NONE_LEFT, f"none of the {min(len(goals), 10)} best {self.GOAL} goals has a path")
+
+    def _still_unknown(self, xy: tuple[float, float]) -> bool:
+        costmap = self.planner.costmap(self.motion.pose())
+        cell = costmap.cell_of(xy)
+        return bool(costmap.in_bounds(cell) and costmap.grids.unknown[cell])
 
     def _goal_still_open(self) -> bool:
         """Whether the goal is still worth heading for: unexplored (or the last goal of the run) and not lethal."""
@@ -250,6 +325,8 @@ class Explore(SkillLeaf):
         cell = costmap.cell_of(self.goal.xy)
         if not costmap.in_bounds(cell) or costmap.lethal[cell]:
             return False
+        if self.goal.approach:
+            return True  # a known cell on the way to a frontier: driven to, then the base looks around
         unexplored = bool(costmap.grids.unknown[cell])
         return unexplored or self.goals_this_run >= max(1, self.nav.explore_goals)
 
@@ -291,7 +368,8 @@ class Explore(SkillLeaf):
         self.stats["blocked"] += 1
         self._remember_failure(self.goal.xy)
         if self.blocks >= MAX_BLOCKS:
-            self.fail("blocked", f"stopped {self.blocks} times on the way to frontiers ({self.motion.blocked_reason})")
+            why = self.motion.blocked_reason
+            self.fail("blocked", f"stopped {self.blocks} times on the way to {self.GOAL} goals ({why})")
         self._choose_goal()
         return Status.RUNNING
 
@@ -300,11 +378,17 @@ class Explore(SkillLeaf):
         self.motion.stop()
         self.sweep = Sweep(self.robot, look_around_phases(self.nav))
         self.sweep.start()
-        where = f"reached frontier {self.goals_this_run}" if self.goals_this_run else "no map here yet"
+        where = f"reached {self.GOAL} {self.goals_this_run}" if self.goals_this_run else "no map here yet"
         self.feedback(f"{where}; {self.sweep.describe()}")
         return Status.RUNNING
 
     def _finish(self) -> Status:
+        if self.goals_this_run and self.goal.approach and self._still_unknown(self.frontier_beyond):
+            self._remember_failure(self.frontier_beyond)
+        elif self.goals_this_run and self._still_unknown(self.goal.xy):
+            # Looked at from next to it and still unknown (the floor behind a table's legs, under a shelf): the
+            # camera cannot see it from where the base can stand, so it is not chosen again soon.
+            self._remember_failure(self.goal.xy)
         gained = self._known_cells() - self.known_before
         if gained < MIN_NEW_CELLS:
             self.stats["nothing_new"] += 1

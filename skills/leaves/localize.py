@@ -43,7 +43,8 @@ class Localize(SkillLeaf):
         "stale_distance": config_port("navigation", "stale_distance", "radius of a rejected place (m)"),
         "recent_images": PortInformation(
             data_type=int,
-            default_value=24,
+            default_value=48,
+            # 48: a look around's frames, at the ~2.4 frames per second the memory stores
             description="when retrieval finds nothing, detect in this many newest stored frames (0: retrieval only)",
         ),
     }

@@ -343,8 +343,11 @@ class Navigate(SkillLeaf):
             how far (m, floor plan) the target moved.
         """
         moved = found.distance_xy(self.target.xy)
-        if moved > self.cfg.stale_distance:
-            found = found.rejecting(self.target.xy)  # not where it was cached: do not take what stands there for it
+        if moved > 2 * self.cfg.stale_distance:
+            # Not where it was cached: do not take what stands there for it. Within twice the radius the cache may
+            # just have been off (a target localized from afar, with the drift of its frame's pose): rejecting it
+            # would pass over the object itself.
+            found = found.rejecting(self.target.xy)
         self.target = found
         self.write("target", found)
         if moved > self.cfg.stale_distance:

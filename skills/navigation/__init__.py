@@ -6,7 +6,7 @@ Pure algorithms on a `memory.maps2d.GridMaps`; the behaviour-tree leaves (Naviga
 from skills.navigation.astar import UnreachableError, plan_path
 from skills.navigation.costmap import Costmap, build_costmap
 from skills.navigation.docking import DockingPlan, plan_docking
-from skills.navigation.frontier import FrontierGoal, explore_goals
+from skills.navigation.frontier import FrontierGoal, explore_goals, revisit_goals
 from skills.navigation.horizon import path_length, truncate_path
 
 __all__ = [
@@ -19,5 +19,6 @@ __all__ = [
     "path_length",
     "plan_docking",
     "plan_path",
+    "revisit_goals",
     "truncate_path",
 ]

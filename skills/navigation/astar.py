@@ -30,6 +30,7 @@ Reason = Literal[
     "no_docking_candidate",
     "no_free_corridor",
     "no_frontier",
+    "nothing_stale",
 ]
 
 

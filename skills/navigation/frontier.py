@@ -1,18 +1,23 @@
 """Exploration goals (DREAM Sec. III-B, Eq. explore_goals): frontier cells ranked by the exploration score.
 
 The score map is w * V_T + (1 - w) * V_S (recency and semantic similarity, from `memory.maps2d.Maps2D`),
-w = `NavigationConfig.recency_weight`. V_T and V_S live on observed cells and a frontier cell is unobserved by
-definition, so a frontier takes the highest score of the observed cells within `score_radius` of it: a frontier
-bordering a stale or promising region ranks high. Only frontier cells the base can reach count (one Dijkstra
-from the base; a frontier cell is reached through its best traversable 8-neighbour), and those outside the
-inflated obstacles (the base must be able to stand there). Cells at least d_e from the base come first
-(the set F_t); when there are none, every reachable frontier is a candidate (G_t).
+w = `NavigationConfig.recency_weight`. A frontier cell is unobserved by definition: no voxel of it has a last-seen
+time, so T* is unbounded and its V_T is 1, the same for every frontier; its V_S is the highest of the observed cells
+within `score_radius` of it (a frontier bordering a promising region ranks high). Only frontier cells the base can
+reach count (one Dijkstra from the base; a frontier cell is reached through its best traversable 8-neighbour), and
+those outside the inflated obstacles (the base must be able to stand there). Cells at least d_e from the base come
+first (the set F_t); when there are none, every reachable frontier is a candidate (G_t).
 
 Candidates are ranked by their score less `distance_weight` per metre of path to them (our addition to the
-paper's ranking): V_T saturates within a minute and V_S is flat for a query unlike anything yet seen, so the
-scores of frontiers across the map differ by hundredths, and ranking by score alone sends the base to and fro
-across the room for nothing (measured on S3: goals 6 m apart chosen on 0.001 differences). A distinctly better
-score still wins over a few metres.
+paper's ranking): V_S is flat for a query unlike anything yet seen, so the scores of frontiers across the map
+differ by hundredths, and ranking by score alone sends the base to and fro across the room for nothing. A
+distinctly better score still wins over a few metres. (An earlier version gave a frontier the V_T of the observed
+cells next to it: the frontier just opened by a look around then bordered fresh cells and every older frontier
+outranked it by up to w, which is worth 15 m of path; on S3 the base criss-crossed one quarter of the room for
+five minutes.)
+
+V_T proper ranks observed places: `revisit_goals`, for when no frontier is left (our addition), scores each free
+cell by the best w V + (1 - w) V_S of the observed cells within a view radius.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import maximum_filter
+from scipy.ndimage import convolve, label, maximum_filter
 
 from skills.config import NavigationConfig
 from skills.navigation.astar import UNREACHED, SearchTree, UnreachableError, search_from
@@ -39,6 +44,8 @@ class FrontierGoal:
         far: whether it lies at least d_e from the base (in F_t).
         path_m: that cost in metres of free floor (a clearance-weighted path length).
         value: the ranking value, `score - distance_weight * path_m`.
+        approach: a known cell on the way to a frontier the map does not connect yet (`unreached_frontiers`),
+            not a frontier itself.
     """
 
     cell: tuple[int, int]
@@ -48,31 +55,65 @@ class FrontierGoal:
     far: bool
     path_m: float = 0.0
     value: float = 0.0
+    approach: bool = False
 
 
 def frontier_scores(
     costmap: Costmap, recency: np.ndarray, semantic: np.ndarray, weight: float, score_radius: float
 ) -> np.ndarray:
-    """(ni, nj) exploration score of every cell: the best w V_T + (1 - w) V_S within `score_radius`.
+    """(ni, nj) exploration score of every cell: w V_T + (1 - w) V_S, where an unobserved cell's V_T is 1 (never
+    seen) and its V_S the best within `score_radius` (see the module's docstring); read at frontier cells.
 
     Args:
         costmap: the planning grid (for the shape and cell size).
         recency: V_T per cell (NaN where unobserved).
         semantic: V_S per cell (NaN where unobserved).
         weight: w, the weight of V_T.
-        score_radius: metres around a cell whose observed scores it takes.
+        score_radius: metres around a cell whose observed V_S it takes.
 
     Raises:
         ValueError: a map's shape differs from the grid's, or `weight` is outside [0, 1].
     """
+    _check(costmap, recency, semantic, weight)
+    never_seen = np.nan_to_num(recency, nan=1.0)
+    return weight * never_seen + (1.0 - weight) * _best_within(costmap, np.nan_to_num(semantic, nan=0.0), score_radius)
+
+
+def stale_fraction(costmap: Costmap, staleness: np.ndarray, radius: float, level: float = 0.5) -> np.ndarray:
+    """(ni, nj): for every cell, the share of the observed cells within `radius` of it whose staleness is at least
+    `level` (0 where none is observed): how much a look from there would refresh. A share, not the stalest cell,
+    so that a few cells no camera pose can see again (behind a table's legs) do not call the base back for ever.
+
+    Raises:
+        ValueError: the map's shape differs from the grid's.
+    """
+    if staleness.shape != costmap.shape:
+        raise ValueError(f"the staleness map {staleness.shape} must have the grid's shape {costmap.shape}")
+    observed = ~np.isnan(staleness)
+    stale = observed & (np.nan_to_num(staleness, nan=0.0) >= level)
+    disc = _disc(costmap, radius).astype(np.float64)
+    seen = convolve(observed.astype(np.float64), disc, mode="constant")
+    old = convolve(stale.astype(np.float64), disc, mode="constant")
+    return np.where(seen > 0, old / np.maximum(seen, 1.0), 0.0)
+
+
+def _check(costmap: Costmap, recency: np.ndarray, semantic: np.ndarray, weight: float) -> None:
     if recency.shape != costmap.shape or semantic.shape != costmap.shape:
         raise ValueError(f"V_T {recency.shape} and V_S {semantic.shape} must have the grid's shape {costmap.shape}")
     if not 0.0 <= weight <= 1.0:
         raise ValueError(f"recency_weight must lie in [0, 1], got {weight}")
-    combined = weight * np.nan_to_num(recency, nan=0.0) + (1.0 - weight) * np.nan_to_num(semantic, nan=0.0)
-    observed = ~(np.isnan(recency) & np.isnan(semantic))
-    k = int(np.ceil(score_radius / costmap.grids.cell_size))
-    return np.asarray(maximum_filter(np.where(observed, combined, 0.0), size=2 * k + 1, mode="constant"))
+
+
+def _best_within(costmap: Costmap, values: np.ndarray, radius: float) -> np.ndarray:
+    """The maximum of `values` over the disc of `radius` (m) around each cell."""
+    return np.asarray(maximum_filter(values, footprint=_disc(costmap, radius), mode="constant"))
+
+
+def _disc(costmap: Costmap, radius: float) -> np.ndarray:
+    """The cells within `radius` (m) of a cell, as a (2k + 1, 2k + 1) bool footprint."""
+    k = int(np.ceil(radius / costmap.grids.cell_size))
+    di, dj = np.mgrid[-k : k + 1, -k : k + 1]
+    return np.asarray(np.hypot(di, dj) * costmap.grids.cell_size <= radius + 1e-9)
 
 
 def _frontier_costs(tree: SearchTree, frontier: np.ndarray) -> np.ndarray:
@@ -118,20 +159,56 @@ def explore_goals(
     """
     scores = frontier_scores(costmap, recency, semantic, config.recency_weight, score_radius)
     frontier = np.asarray(costmap.grids.frontier, bool) & ~costmap.lethal
-    # A goal where the base can turn (outside the margin) whenever there is one: arriving head first next to a
-    # table would put the base's front corners into it.
-    roomy = frontier & (costmap.clearance > costmap.inflation_radius + costmap.margin)
-    if roomy.any():
-        frontier = roomy
     if not frontier.any():
         raise UnreachableError("no_frontier", "the map has no frontier cell outside the inflated obstacles")
     tree = search_from(costmap, base_xy)
     costs = _frontier_costs(tree, frontier)
-    cells = np.argwhere(costs < UNREACHED)
-    if not len(cells):
+    reached = costs < UNREACHED
+    if not reached.any():
         raise UnreachableError(
             "no_frontier", f"none of the {int(frontier.sum())} frontier cells is reachable from {base_xy}"
         )
+    return _ranked(costmap, base_xy, _roomy_first(costmap, reached), costs, scores, config)
+
+
+def unreached_frontiers(costmap: Costmap, base_xy: tuple[float, float], min_cells: int = 10) -> np.ndarray:
+    """(k, 2): the world (x, y) of the frontier cells the base cannot reach on this grid (a doorway that drift
+    closed on the map, a frontier seen across a room through furniture), in connected runs of at least
+    `min_cells` cells: the few cells that depth noise puts behind a wall are not worth heading for.
+
+    Raises:
+        UnreachableError: the base's own reasons (outside the map, in an obstacle).
+    """
+    frontier = np.asarray(costmap.grids.frontier, bool)
+    costs = _frontier_costs(search_from(costmap, base_xy), frontier & ~costmap.lethal)
+    unreached = frontier & ~(costs < UNREACHED)
+    labels, count = label(unreached, structure=np.ones((3, 3), bool))
+    if not count:
+        return np.zeros((0, 2))
+    sizes = np.bincount(labels.ravel())
+    big = np.flatnonzero(sizes >= min_cells)
+    big = big[big > 0]
+    return costmap.world_of(np.argwhere(np.isin(labels, big)))
+
+
+def _roomy_first(costmap: Costmap, reached: np.ndarray) -> np.ndarray:
+    """The reached candidate cells where the base can turn (outside the margin) when there are any, else all of
+    them: arriving head first next to a table would put the base's front corners into it, but a frontier in a
+    doorway is better than none."""
+    roomy = reached & (costmap.clearance > costmap.inflation_radius + costmap.margin)
+    return np.argwhere(roomy if roomy.any() else reached)
+
+
+def _ranked(
+    costmap: Costmap,
+    base_xy: tuple[float, float],
+    cells: np.ndarray,
+    costs: np.ndarray,
+    scores: np.ndarray,
+    config: NavigationConfig,
+) -> list[FrontierGoal]:
+    """The reached candidate `cells` as goals, best value first: those at least d_e from the base when there are
+    any (F_t), else all (G_t), ranked by score less `distance_weight` per metre of path."""
     xy = costmap.world_of(cells)
     far = np.linalg.norm(xy - np.asarray(base_xy, np.float64), axis=1) >= config.min_goal_distance
     keep = far if far.any() else np.ones(len(cells), bool)
@@ -156,4 +233,51 @@ def explore_goals(
     ]
 
 
-__all__ = ["FrontierGoal", "explore_goals", "frontier_scores"]
+def revisit_goals(
+    costmap: Costmap,
+    base_xy: tuple[float, float],
+    staleness: np.ndarray,
+    semantic: np.ndarray,
+    config: NavigationConfig,
+    view_radius: float,
+    min_stale: float,
+) -> list[FrontierGoal]:
+    """Places to look again from when no frontier is left (our addition to the paper's exploration): reachable
+    free cells scored by w F + (1 - w) V_S, F the share of the observed cells within `view_radius` that have gone
+    unseen for long (`stale_fraction` of the staleness map: `memory.maps2d.Maps2D.recency` with ``newest``, how
+    long since anything in a cell was seen) and V_S the best semantic value there, ranked as frontier goals are
+    (d_e first, less `distance_weight` per metre of path).
+
+    A target the human moved onto furniture the robot mapped earlier is on no frontier; looking again where the
+    memory is oldest finds it, and each look makes that place fresh, so the next goal is elsewhere.
+
+    Args:
+        costmap: the planning grid.
+        base_xy: the base's (x, y).
+        staleness: V per cell (NaN where unobserved).
+        semantic: V_S per cell (of the current query).
+        config: `recency_weight` (w), `min_goal_distance` (d_e), `distance_weight`.
+        view_radius: metres around a goal that a look from there sees well.
+        min_stale: goals with a smaller stale share F are left out (looking again there would show little).
+
+    Raises:
+        UnreachableError: ("nothing_stale") no reachable cell has enough stale cells in view, or the base's own
+            reasons (outside the map, in an obstacle).
+        ValueError: the score maps do not match the grid.
+    """
+    _check(costmap, staleness, semantic, config.recency_weight)
+    share = stale_fraction(costmap, staleness, view_radius)
+    best_semantic = _best_within(costmap, np.nan_to_num(semantic, nan=0.0), view_radius)
+    scores = config.recency_weight * share + (1.0 - config.recency_weight) * best_semantic
+    free = np.asarray(costmap.grids.navigable, bool) & ~costmap.lethal
+    tree = search_from(costmap, base_xy)
+    costs = np.where(free, tree.distance.astype(np.int64), UNREACHED)
+    reached = (costs < UNREACHED) & (share >= min_stale)
+    if not reached.any():
+        raise UnreachableError(
+            "nothing_stale", f"no reachable place sees {min_stale:.0%} of its surroundings unseen for long"
+        )
+    return _ranked(costmap, base_xy, _roomy_first(costmap, reached), costs, scores, config)
+
+
+__all__ = ["FrontierGoal", "explore_goals", "frontier_scores", "revisit_goals", "stale_fraction", "unreached_frontiers"]

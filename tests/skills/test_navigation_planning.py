@@ -22,10 +22,12 @@ from skills.navigation import (
     path_length,
     plan_docking,
     plan_path,
+    revisit_goals,
     truncate_path,
 )
 from skills.navigation.costmap import Costmap
 from skills.navigation.docking import local_free
+from skills.navigation.frontier import unreached_frontiers
 
 CELL = 0.1
 HALF_WIDTH = 0.25  # the Ranger Mini's 0.50 m width; with the 0.05 m margin r = 0.30 m
@@ -263,6 +265,40 @@ def test_frontier_goals_leave_out_frontiers_the_base_cannot_reach() -> None:
     with pytest.raises(UnreachableError) as err:
         explore_goals(costmap, (1.0, 1.0), values, values, NavigationConfig())
     assert err.value.reason == "no_frontier"
+    # those frontiers are still there to head for (Explore drives to the reachable cell nearest to one and looks:
+    # a doorway that drift closed on the map opens when the base is near)
+    unreached = unreached_frontiers(costmap, (1.0, 1.0))
+    assert len(unreached) == int(costmap.grids.frontier.sum())
+    assert not len(unreached_frontiers(costmap_of(*frontier_scene()), (1.0, 1.0)))
+
+
+def test_with_the_map_complete_revisit_goals_look_at_what_was_seen_longest_ago() -> None:
+    # A room all known, a table (obstacle) in each far corner; the base in the middle of the south wall.
+    obstacle = np.zeros((60, 60), bool)
+    obstacle[5:10, 50:55] = True  # north-west table
+    obstacle[50:55, 50:55] = True  # north-east table
+    costmap = costmap_of(obstacle)
+    base = (3.0, 0.6)
+    semantic = np.full((60, 60), 0.1)
+    staleness = np.full((60, 60), 0.05)  # all seen a moment ago ...
+    staleness[40:, 40:] = 0.95  # ... but the north-east corner and its table, long ago
+    config = NavigationConfig()
+    goals = revisit_goals(costmap, base, staleness, semantic, config, view_radius=1.5, min_stale=0.2)
+    best = goals[0]
+    # the goals are places with the stale corner in view (nothing near the fresh north-west table), on free floor
+    # away from the base; the best sees the most of it for the path to it
+    assert all(g.xy[0] > 4.0 - 1.5 and g.xy[1] > 4.0 - 1.5 for g in goals)
+    assert costmap.grids.navigable[best.cell] and not costmap.lethal[best.cell] and best.far
+    assert [g.value for g in goals] == sorted((g.value for g in goals), reverse=True)
+    edge = min(goals, key=lambda g: g.path_m)
+    assert best.score > edge.score  # a look from the edge of the stale corner refreshes less
+
+    # a few cells no camera pose sees again (behind the table's legs) do not call the base back
+    staleness[40:, 40:] = 0.05
+    staleness[55:57, 50:52] = 0.95
+    with pytest.raises(UnreachableError) as err:
+        revisit_goals(costmap, base, staleness, semantic, config, view_radius=1.5, min_stale=0.2)
+    assert err.value.reason == "nothing_stale"
 
 
 def test_the_horizon_truncates_far_from_the_target_and_not_within_d_m() -> None:

@@ -1,0 +1,71 @@
+"""Revisit: when no frontier is left, drive to where the memory is oldest and look around again (our addition).
+
+.. code-block:: xml
+
+    <Fallback>
+      <Explore query="{object}"/>
+      <Revisit query="{object}" error_code="{why}"/>
+    </Fallback>
+
+The paper's exploration (Explore) heads only for frontier cells, so once the reachable world is mapped it has
+nowhere to go, while a human may have put the target on a table the robot mapped before (the memory saw that
+table empty, and its features say nothing of the target). Revisit looks again where the memory is oldest: the
+goal is a reachable free cell with the largest share of its surroundings, within `VIEW_RADIUS`, unseen for long,
+by the staleness map (how long since *anything* in a cell was seen, `memory.maps2d.Maps2D.recency` with
+``newest``), mixed with the semantic map V_S of the query as in the exploration score, and ranked as frontier goals are
+(at least d_e from the base, less `distance_weight` per metre of path: `skills.navigation.frontier.revisit_goals`).
+It drives there in a receding horizon and looks around, which makes that place fresh, so the next run goes
+elsewhere: a patrol of the stalest places, nearest first, that the semantic map bends towards the query.
+
+SUCCESS after the look around. FAILURE reasons: ``nothing_stale`` (no place in reach has `MIN_STALE` of its
+surroundings unseen for half a minute or more: looking again would show little), ``blocked``, ``unreachable``, as
+Explore's.
+"""
+
+from __future__ import annotations
+
+from dream_bt.nodes.base import Status
+from skills.leaves.explore import Explore
+from skills.navigation.costmap import Costmap
+from skills.navigation.frontier import FrontierGoal, revisit_goals
+
+VIEW_RADIUS = 1.5
+"""Metres around a goal whose staleness it is scored by: what a look around from there sees well (table tops
+within about 1.5 m at the look's 15-40° camera pitch)."""
+
+MIN_STALE = 0.2
+"""The share of the observed cells within `VIEW_RADIUS` of a goal that must have gone unseen for long (staleness
+σ(β_T (T − μ_T)) at least 0.5: T at least μ_T, 30 s with the default memory parameters)."""
+
+
+class Revisit(Explore):
+    """Look again where the memory is oldest, once no frontier is left."""
+
+    GOAL = "stale place"
+    HEADING = "revisiting stale place"
+    VERB = "revisit"
+    NONE_LEFT = "nothing_stale"
+
+    def _look_first(self) -> bool:
+        return False  # the place around the base is the freshest there is
+
+    def _approach_goal(self, costmap: Costmap) -> FrontierGoal | None:
+        return None  # nothing unreached to head for: the stale places are all known cells
+
+    def _goals(self, costmap: Costmap) -> list[FrontierGoal]:
+        pose = self.motion.pose()
+        staleness, semantic = self._value_maps(costmap, newest=True)
+        return revisit_goals(costmap, (pose.x, pose.y), staleness, semantic, self.nav, VIEW_RADIUS, MIN_STALE)
+
+    def _goal_still_open(self) -> bool:
+        """A known place stays the goal until the base is there (unless it became an obstacle)."""
+        costmap = self.planner.costmap(self.motion.pose())
+        cell = costmap.cell_of(self.goal.xy)
+        return bool(costmap.in_bounds(cell) and not costmap.lethal[cell])
+
+    def _finish(self) -> Status:
+        self.feedback(f"looked around again at stale place {self.goals_this_run} (score {self.goal.score:.2f})")
+        return Status.SUCCESS
+
+
+__all__ = ["Revisit"]
