@@ -207,9 +207,7 @@ class Maps2D:
         """The obstacle / navigable / frontier grids (cached until the voxel map changes)."""
         return self._layout(voxels, cell_size).grids
 
-    def recency(
-        self, voxels: VoxelMap, now: float, cell_size: float | None = None, newest: bool = False
-    ) -> np.ndarray:
+    def recency(self, voxels: VoxelMap, now: float, cell_size: float | None = None, newest: bool = False) -> np.ndarray:
         """V_T per cell: σ(β_T (T* − μ_T)) with T* = max over the cell's voxels of (now − t); NaN where empty.
 
         Args:

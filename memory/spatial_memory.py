@@ -435,9 +435,7 @@ class SpatialMemory:
         """Obstacle / navigable / frontier grids of the current memory (cached until the memory changes)."""
         return self._maps.grids(self.voxels, cell_size)
 
-    def recency_map(
-        self, now: float | None = None, cell_size: float | None = None, newest: bool = False
-    ) -> np.ndarray:
+    def recency_map(self, now: float | None = None, cell_size: float | None = None, newest: bool = False) -> np.ndarray:
         """V_T = σ(β_T (T* − μ_T)) per cell, T*[x, y] = max_z (now − t); NaN where nothing was seen (`newest`:
         min_z, the time since anything in the cell was seen; see `Maps2D.recency`)."""
         return self._maps.recency(self.voxels, self.last_time if now is None else now, cell_size, newest)

@@ -31,6 +31,9 @@ from skills.config import NavigationConfig
 from skills.navigation.astar import UNREACHED, SearchTree, UnreachableError, search_from
 from skills.navigation.costmap import CARDINAL_COST, DIAGONAL_COST, Costmap
 
+MIN_FRONTIER_RUN = 10
+"""Frontier cells count in 8-connected runs of at least this many (0.5 m of frontier at 5 cm cells)."""
+
 
 @dataclass(frozen=True)
 class FrontierGoal:
@@ -141,6 +144,7 @@ def explore_goals(
     semantic: np.ndarray,
     config: NavigationConfig,
     score_radius: float = 0.3,
+    min_run: int = MIN_FRONTIER_RUN,
 ) -> list[FrontierGoal]:
     """The exploration goal candidates, best first (Eq. explore_goals).
 
@@ -151,6 +155,7 @@ def explore_goals(
         semantic: V_S per cell (of the current query).
         config: `min_goal_distance` (d_e), `recency_weight` (w) and `distance_weight`.
         score_radius: see `frontier_scores`.
+        min_run: frontier cells count only in 8-connected runs of at least this many cells.
 
     Raises:
         UnreachableError: ("no_frontier") the map has no reachable frontier cell outside the inflation, or the
@@ -158,9 +163,13 @@ def explore_goals(
         ValueError: the score maps do not match the grid.
     """
     scores = frontier_scores(costmap, recency, semantic, config.recency_weight, score_radius)
-    frontier = np.asarray(costmap.grids.frontier, bool) & ~costmap.lethal
+    # Frontier specks (a few unknown cells behind a chair's leg, floor points that depth noise put beyond a wall)
+    # hold nothing to find and cost a drive and a look each: a goal lies on a run of at least `min_run` cells.
+    frontier = _runs_of(np.asarray(costmap.grids.frontier, bool), min_run) & ~costmap.lethal
     if not frontier.any():
-        raise UnreachableError("no_frontier", "the map has no frontier cell outside the inflated obstacles")
+        raise UnreachableError(
+            "no_frontier", f"the map has no frontier run of {min_run} cells or more outside the inflated obstacles"
+        )
     tree = search_from(costmap, base_xy)
     costs = _frontier_costs(tree, frontier)
     reached = costs < UNREACHED
@@ -171,7 +180,9 @@ def explore_goals(
     return _ranked(costmap, base_xy, _roomy_first(costmap, reached), costs, scores, config)
 
 
-def unreached_frontiers(costmap: Costmap, base_xy: tuple[float, float], min_cells: int = 10) -> np.ndarray:
+def unreached_frontiers(
+    costmap: Costmap, base_xy: tuple[float, float], min_cells: int = MIN_FRONTIER_RUN
+) -> np.ndarray:
     """(k, 2): the world (x, y) of the frontier cells the base cannot reach on this grid (a doorway that drift
     closed on the map, a frontier seen across a room through furniture), in connected runs of at least
     `min_cells` cells: the few cells that depth noise puts behind a wall are not worth heading for.
@@ -181,14 +192,18 @@ def unreached_frontiers(costmap: Costmap, base_xy: tuple[float, float], min_cell
     """
     frontier = np.asarray(costmap.grids.frontier, bool)
     costs = _frontier_costs(search_from(costmap, base_xy), frontier & ~costmap.lethal)
-    unreached = frontier & ~(costs < UNREACHED)
-    labels, count = label(unreached, structure=np.ones((3, 3), bool))
+    unreached = _runs_of(frontier & ~(costs < UNREACHED), min_cells)
+    return costmap.world_of(np.argwhere(unreached)) if unreached.any() else np.zeros((0, 2))
+
+
+def _runs_of(mask: np.ndarray, min_cells: int) -> np.ndarray:
+    """The cells of `mask` in 8-connected runs of at least `min_cells` cells."""
+    labels, count = label(mask, structure=np.ones((3, 3), bool))
     if not count:
-        return np.zeros((0, 2))
+        return np.zeros_like(mask, bool)
     sizes = np.bincount(labels.ravel())
-    big = np.flatnonzero(sizes >= min_cells)
-    big = big[big > 0]
-    return costmap.world_of(np.argwhere(np.isin(labels, big)))
+    sizes[0] = 0
+    return np.asarray(sizes[labels] >= min_cells)
 
 
 def _roomy_first(costmap: Costmap, reached: np.ndarray) -> np.ndarray:
