@@ -77,6 +77,13 @@ KNOWN_AROUND = 0.4
 """The part of that ring that must be known; less means a fresh start, and the leaf looks around first (a forward
 view alone knows a sixth of it, a look-around most of it)."""
 
+LOOKED_RADIUS = 1.5
+"""A frontier this close (m) to a place the node looked around from is not a goal: the look sees the floor from
+0.5 to 2.6 m around the base, so what it left unknown there is hidden from that side."""
+
+REMEMBERED_LOOKS = 60
+"""How many look-around places the node remembers."""
+
 MAX_APPROACH_TRIES = 5
 """Unreached frontiers (at least 1 m apart, nearest first) tried for an approach goal before giving up."""
 
@@ -136,6 +143,8 @@ class Explore(SkillLeaf):
         self.stats["tight_turns"] = 0  # horizons whose headings could not be joined up (`heading_profile`)
         #: Goals that failed, newest last: a frontier near one is not chosen (kept across runs of the node).
         self.failed_goals: list[tuple[float, float]] = []
+        #: Where this node looked around, newest last (kept across runs; see `_looked_at`).
+        self.looked_from: list[tuple[float, float]] = []
         self.sweep: Sweep | None = None
 
     # ------------------------------------------------------------------ the hooks
@@ -165,6 +174,9 @@ class Explore(SkillLeaf):
         self.ticks += 1
         if self.sweep is not None:
             if self.sweep.step():
+                pose = self.motion.pose()
+                self.looked_from.append((pose.x, pose.y))
+                del self.looked_from[:-REMEMBERED_LOOKS]
                 return self._finish()
             where = f"at {self.GOAL} {self.goals_this_run}" if self.goals_this_run else "where the base stands"
             self.feedback(f"{where}: {self.sweep.describe()}")
@@ -247,12 +259,30 @@ class Explore(SkillLeaf):
                 self.fail(self.NONE_LEFT, f"nothing left to {self.VERB}: {error}")
             self.fail("unreachable", f"cannot plan from the base: {error}")
         fresh = [goal for goal in goals if not self._excluded(goal.xy)]
-        if not fresh:
-            # Every reachable goal lies near a goal that failed: forget them, so a later run tries again.
-            self.failed_goals.clear()
+        open_goals = [goal for goal, near in zip(fresh, self._looked_at(fresh), strict=True) if not near]
+        if not open_goals:
+            if not fresh:
+                # Every reachable goal lies near a goal that failed: forget them, so a later run tries again.
+                self.failed_goals.clear()
             self.stats[self.NONE_LEFT] += 1
-            self.fail(self.NONE_LEFT, f"the {len(goals)} reachable {self.GOAL} cells all lie near goals that failed")
-        return fresh
+            self.fail(
+                self.NONE_LEFT,
+                f"the {len(goals)} reachable {self.GOAL} cells all lie near goals that failed or near places "
+                f"looked around from ({len(fresh)} of them)",
+            )
+        return open_goals
+
+    def _looked_at(self, goals: list[FrontierGoal]) -> np.ndarray:
+        """(n,) bool: the goals within `LOOKED_RADIUS` of a place this node looked around from. A frontier that a
+        full look from nearby left unknown cannot be seen from where the base can stand (the floor behind a
+        table, the strip at a wall's foot that depth misses at a grazing angle): driving there again shows
+        nothing."""
+        if not self.looked_from or not goals:
+            return np.zeros(len(goals), bool)
+        xy = np.array([goal.xy for goal in goals])
+        looks = np.array(self.looked_from)
+        gaps = np.linalg.norm(xy[:, None, :] - looks[None, :, :], axis=2)
+        return np.asarray(gaps.min(axis=1) < LOOKED_RADIUS)
 
     def _approach_goal(self, costmap: Costmap) -> FrontierGoal | None:
         """With no frontier reachable but some on the map, the reachable cell nearest to one of the nearest of them

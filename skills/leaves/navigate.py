@@ -134,6 +134,8 @@ class Navigate(SkillLeaf):
         self.phase = "drive"
         self.cycle = 0
         self.blocked_in_row = 0
+        #: Docking places whose turn to face the target met furniture (not chosen again this run).
+        self.bad_docks: list[tuple[float, float]] = []
         self.vote = SightingVote()
         self.checked_image = -1
         self.next_path_check = self.now() + PATH_CHECK_PERIOD_S
@@ -252,6 +254,7 @@ class Navigate(SkillLeaf):
                     radius,
                     turn_clearance=TURN_CLEARANCE_M,
                     sight_height=self.target.position[2] - costmap.grids.floor_height,
+                    avoid=self.bad_docks,
                 )
             except UnreachableError:
                 if cfg is self.cfg:
@@ -388,6 +391,14 @@ class Navigate(SkillLeaf):
             # reached if the target is still in the camera's view, else try the next look.
             self.stats["blocked"] += 1
             if abs(self._facing_error()) > LOOK_HALF_ANGLE:
+                if len(self.bad_docks) < MAX_BLOCKED:
+                    # Every look from here turns the same way into the same furniture: dock elsewhere.
+                    self.bad_docks.append(self._base_xy())
+                    self.phase = "drive"
+                    self.final = False
+                    self.vote.reset()
+                    self._replan(f"the turn to face the target was blocked ({self.motion.blocked_reason})")
+                    return Status.RUNNING
                 return self._look_again(f"turn blocked ({self.motion.blocked_reason})")
         if result == MotionResult.RUNNING:
             self.feedback(f"at the docking point, {to_target:.2f} m from the target: turning for look {self.look + 1}")

@@ -24,6 +24,8 @@ Explore's.
 
 from __future__ import annotations
 
+import numpy as np
+
 from dream_bt.nodes.base import Status
 from skills.leaves.explore import Explore
 from skills.navigation.costmap import Costmap
@@ -48,6 +50,9 @@ class Revisit(Explore):
 
     def _look_first(self) -> bool:
         return False  # the place around the base is the freshest there is
+
+    def _looked_at(self, goals: list[FrontierGoal]) -> np.ndarray:
+        return np.zeros(len(goals), bool)  # a stale place is worth a look again wherever the base looked before
 
     def _approach_goal(self, costmap: Costmap) -> FrontierGoal | None:
         return None  # nothing unreached to head for: the stale places are all known cells

@@ -12,6 +12,7 @@ docking pose faces the object (yaw = atan2).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -103,6 +104,8 @@ def plan_docking(
     object_radius: float = 0.15,
     turn_clearance: float = 0.0,
     sight_height: float | None = None,
+    avoid: Sequence[tuple[float, float]] = (),
+    avoid_radius: float = 0.2,
 ) -> DockingPlan:
     """The docking pose for an object and the path to it.
 
@@ -116,6 +119,8 @@ def plan_docking(
             base can turn in place for another look; and, on a costmap with a footprint table, candidates where
             the footprint fits facing the object (`facing_fits`) before those where it does not.
         sight_height: the object's height above the floor, for the corridor check (see `local_free`).
+        avoid: places where docking went wrong (a turn met furniture the map did not show there); candidates
+            within `avoid_radius` (m) of them come only when no other is reachable.
 
     Raises:
         UnreachableError: no_docking_candidate (no free cell within d_m), no_free_corridor (every candidate's
@@ -145,6 +150,13 @@ def plan_docking(
             "no_path", f"none of the {len(cells)} docking candidates near {target_xy} is reachable from {base_xy}"
         )
     reached = dist < UNREACHED
+    if len(avoid):
+        centres = costmap.world_of(cells)
+        near = np.zeros(len(cells), bool)
+        for xy in avoid:
+            near |= np.linalg.norm(centres - np.asarray(xy, np.float64), axis=1) < avoid_radius
+        if (reached & ~near).any():
+            reached &= ~near
     roomy = costmap.clearance[cells[:, 0], cells[:, 1]] >= turn_clearance
     facing = facing_fits(costmap, cells, target_xy)
     # Best: the base fits there facing the object and can turn for a second look; then: it fits facing the object

@@ -179,6 +179,16 @@ def test_the_docking_point_is_the_cheapest_feasible_candidate_by_path_cost() -> 
     assert plan.path.cost == min(costs)
 
 
+def test_a_docking_place_where_the_turn_met_furniture_is_avoided_while_another_is_reachable() -> None:
+    costmap, base, cup = docking_scene()
+    config = NavigationConfig()
+    first = plan_docking(costmap, base, cup, config)
+    bad = (first.pose.x, first.pose.y)
+    second = plan_docking(costmap, base, cup, config, avoid=[bad])
+    assert math.dist((second.pose.x, second.pose.y), bad) >= 0.2
+    assert math.dist((second.pose.x, second.pose.y), cup) <= config.docking_distance
+
+
 def test_docking_with_every_corridor_blocked_is_unreachable() -> None:
     obstacle = np.zeros((40, 40), bool)
     obstacle[16:25, 16:25] = True  # a 0.9 m cabinet with the object in its middle: 0.45 m of it all round
