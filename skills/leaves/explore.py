@@ -77,9 +77,10 @@ KNOWN_AROUND = 0.4
 """The part of that ring that must be known; less means a fresh start, and the leaf looks around first (a forward
 view alone knows a sixth of it, a look-around most of it)."""
 
-LOOKED_RADIUS = 1.5
+LOOKED_RADIUS = 1.0
 """A frontier this close (m) to a place the node looked around from is not a goal: the look sees the floor from
-0.5 to 2.6 m around the base, so what it left unknown there is hidden from that side."""
+0.5 to 2.6 m around the base, so what it left unknown this near is hidden from that side. (1.5 m also dropped
+the frontier beyond a narrow door seen at a slant, measured on S4.)"""
 
 REMEMBERED_LOOKS = 60
 """How many look-around places the node remembers."""

@@ -125,6 +125,8 @@ def test_a_target_moved_during_the_approach_is_stale(corridor: str) -> None:
     assert run.outputs["why"] == "stale"
     assert _stats(run)["stale"] == 1
     assert _true_distance(session, "orange") > 1.0  # it never got there
+    # the cached place is rejected, so that Localize and Reacquire pass over it
+    assert math.dist(run.outputs["t"].rejected[-1], (5.4, 1.5)) < 1e-6
 
 
 def test_docking_points_are_never_inside_furniture_or_behind_a_wall(s1_mapped: tuple[SimSession, Target]) -> None:
