@@ -262,6 +262,9 @@ class Explore(SkillLeaf):
         fresh = [goal for goal in goals if not self._excluded(goal.xy)]
         open_goals = [goal for goal, near in zip(fresh, self._looked_at(fresh), strict=True) if not near]
         if not open_goals:
+            approach = self._approach_goal(costmap)
+            if approach is not None:
+                return [approach]
             if not fresh:
                 # Every reachable goal lies near a goal that failed: forget them, so a later run tries again.
                 self.failed_goals.clear()
