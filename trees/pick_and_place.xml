@@ -52,7 +52,7 @@
         <LookAround name="look_around"/>
         <Localize name="localize_after_look" query="{query}" target="{target}"/>
       </Sequence>
-      <RetryUntilSuccessful name="explore_until_found" num_attempts="12">
+      <RetryUntilSuccessful name="explore_until_found" num_attempts="30">
         <Sequence name="explore_step">
           <Fallback name="explore_or_revisit">
             <Explore name="explore" query="{query}" min_goal_distance="0.85" error_code="{explore_failure}"/>

@@ -93,7 +93,7 @@ trees:
               target: '{target}'
       - RetryUntilSuccessful:
           name: explore_until_found
-          num_attempts: '12'
+          num_attempts: '30'
           children:
           - Sequence:
               name: explore_step

@@ -56,7 +56,7 @@ def test_exploring_in_vain_fails_the_task(repo_root: Path) -> None:
         repo_root, everything_succeeds(localize="F", localize_after_look="F", localize_after_explore="F"), ticks=40
     )
     assert records[-1].root == "FAILURE"
-    assert records[-1].blackboard["ticks_explore"] == 12  # num_attempts of explore_until_found
+    assert records[-1].blackboard["ticks_explore"] == 30  # num_attempts of explore_until_found
     assert "ticks_navigate" not in records[-1].blackboard
 
 
