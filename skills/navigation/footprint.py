@@ -22,15 +22,31 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import cv2
 import numpy as np
 
 from drivers.robot.model import FOOTPRINT_M
+from memory.maps2d import GridMaps
 
-if TYPE_CHECKING:
-    from skills.navigation.costmap import Costmap
+
+class HeadingGrid(Protocol):
+    """What the heading functions read of a planning grid: `skills.navigation.costmap.Costmap` is one (a protocol,
+    so that the costmap, which builds its table with `fit_table`, and this module do not import each other)."""
+
+    @property
+    def headings_fit(self) -> np.ndarray | None:
+        """(bins / 2, ni, nj) bool: the footprint fits at each half-turn heading (or None: a round base)."""
+
+    @property
+    def grids(self) -> GridMaps:
+        """The 2D maps the grid is built on."""
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(ni, nj)."""
+
 
 HEADING_BINS = 32
 """Headings considered over the full circle (11.25 degrees apart)."""
@@ -106,7 +122,7 @@ def fit_table(
     return out
 
 
-def heading_table(costmap: Costmap, points: np.ndarray, bins: int = HEADING_BINS) -> np.ndarray:
+def heading_table(costmap: HeadingGrid, points: np.ndarray, bins: int = HEADING_BINS) -> np.ndarray:
     """(n, bins) bool: whether the footprint at each (n, 2) point fits with each heading of `bin_headings`
     (looked up in the costmap's `headings_fit`; a point off the grid fits every heading).
 
@@ -125,7 +141,7 @@ def heading_table(costmap: Costmap, points: np.ndarray, bins: int = HEADING_BINS
     return np.concatenate([half, half], axis=1)
 
 
-def fits(costmap: Costmap, x: float, y: float, theta: float) -> bool:
+def fits(costmap: HeadingGrid, x: float, y: float, theta: float) -> bool:
     """Whether the footprint at (x, y) with heading `theta` (its nearest bin) touches no obstacle cell."""
     table = costmap.headings_fit
     if table is None:
@@ -180,7 +196,7 @@ def travel_directions(start: tuple[float, float], waypoints: np.ndarray) -> np.n
 
 
 def heading_profile(
-    costmap: Costmap,
+    costmap: HeadingGrid,
     start: tuple[float, float, float],
     waypoints: np.ndarray,
     final_heading: float | None = None,
@@ -246,6 +262,7 @@ def heading_profile(
 __all__ = [
     "HEADING_BINS",
     "Footprint",
+    "HeadingGrid",
     "HeadingProfile",
     "bin_headings",
     "fit_table",
