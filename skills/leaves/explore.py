@@ -157,7 +157,6 @@ class Explore(SkillLeaf):
             self.robot.base, self.robot.slam, self.robot.clock, FollowConfig(cruise_speed=nav.cruise_speed)
         )
         self.sweep = None
-        self.frontier_beyond = (math.nan, math.nan)
         self.goals_this_run = 0
         self.blocks = 0
         self.ticks = 0
@@ -190,8 +189,8 @@ class Explore(SkillLeaf):
         horizon_done = result == MotionResult.ARRIVED or (self.truncated and self.motion.remaining() < REPLAN_AHEAD)
         if horizon_done or (self.ticks % CHECK_EVERY == 0 and not self.planner.is_obstacle_free(self._ahead())):
             self._replan()
-        if self.goal.approach:
-            fx, fy = self.frontier_beyond
+        if self.goal.beyond is not None:
+            fx, fy = self.goal.beyond
             self.feedback(
                 f"heading for the frontier at ({fx:.1f}, {fy:.1f}) the map does not connect yet, "
                 f"{self._to_go():.1f} m to go"
@@ -308,8 +307,8 @@ class Explore(SkillLeaf):
             except UnreachableError:
                 continue
             self.stats["approaches"] += 1
-            self.frontier_beyond = (float(xy[0]), float(xy[1]))
-            return FrontierGoal(costmap.cell_of(end), (float(end[0]), float(end[1])), 0.0, 0, True, approach=True)
+            beyond = (float(xy[0]), float(xy[1]))
+            return FrontierGoal(costmap.cell_of(end), (float(end[0]), float(end[1])), 0.0, 0, True, beyond=beyond)
         return None
 
     def _value_maps(self, costmap: Costmap, newest: bool = False) -> tuple[np.ndarray, np.ndarray]:
@@ -353,16 +352,19 @@ class Explore(SkillLeaf):
         cell = costmap.cell_of(xy)
         return bool(costmap.in_bounds(cell) and costmap.grids.unknown[cell])
 
-    def _goal_still_open(self) -> bool:
-        """Whether the goal is still worth heading for: unexplored (or the last goal of the run) and not lethal."""
+    def _goal_cell_free(self) -> bool:
+        """Whether the goal's cell is on the planning grid and not lethal."""
         costmap = self.planner.costmap(self.motion.pose())
         cell = costmap.cell_of(self.goal.xy)
-        if not costmap.in_bounds(cell) or costmap.lethal[cell]:
+        return bool(costmap.in_bounds(cell) and not costmap.lethal[cell])
+
+    def _goal_still_open(self) -> bool:
+        """Whether the goal is still worth heading for: unexplored (or the last goal of the run) and not lethal."""
+        if not self._goal_cell_free():
             return False
         if self.goal.approach:
             return True  # a known cell on the way to a frontier: driven to, then the base looks around
-        unexplored = bool(costmap.grids.unknown[cell])
-        return unexplored or self.goals_this_run >= max(1, self.nav.explore_goals)
+        return self._still_unknown(self.goal.xy) or self.goals_this_run >= max(1, self.nav.explore_goals)
 
     def _replan(self) -> None:
         """Re-sense and replan: the same goal while it is open, else the next best."""
@@ -417,12 +419,11 @@ class Explore(SkillLeaf):
         return Status.RUNNING
 
     def _finish(self) -> Status:
-        if self.goals_this_run and self.goal.approach and self._still_unknown(self.frontier_beyond):
-            self._remember_failure(self.frontier_beyond)
-        elif self.goals_this_run and self._still_unknown(self.goal.xy):
+        looked_for = (self.goal.beyond or self.goal.xy) if self.goals_this_run else None
+        if looked_for is not None and self._still_unknown(looked_for):
             # Looked at from next to it and still unknown (the floor behind a table's legs, under a shelf): the
             # camera cannot see it from where the base can stand, so it is not chosen again soon.
-            self._remember_failure(self.goal.xy)
+            self._remember_failure(looked_for)
         gained = self._known_cells() - self.known_before
         if gained < MIN_NEW_CELLS:
             self.stats["nothing_new"] += 1

@@ -64,9 +64,7 @@ class Revisit(Explore):
 
     def _goal_still_open(self) -> bool:
         """A known place stays the goal until the base is there (unless it became an obstacle)."""
-        costmap = self.planner.costmap(self.motion.pose())
-        cell = costmap.cell_of(self.goal.xy)
-        return bool(costmap.in_bounds(cell) and not costmap.lethal[cell])
+        return self._goal_cell_free()
 
     def _finish(self) -> Status:
         self.feedback(f"looked around again at stale place {self.goals_this_run} (score {self.goal.score:.2f})")

@@ -21,7 +21,7 @@ from drivers.interfaces import Pose2D
 from skills.config import NavigationConfig
 from skills.navigation.astar import UNREACHED, PlannedPath, UnreachableError, search_from
 from skills.navigation.costmap import Costmap
-from skills.navigation.footprint import heading_bin, heading_table
+from skills.navigation.footprint import fits_headings
 
 
 @dataclass(frozen=True)
@@ -91,9 +91,7 @@ def facing_fits(costmap: Costmap, cells: np.ndarray, target_xy: tuple[float, flo
         return np.ones(len(cells), bool)
     centres = costmap.world_of(cells)
     yaw = np.arctan2(target_xy[1] - centres[:, 1], target_xy[0] - centres[:, 0])
-    bins = 2 * costmap.headings_fit.shape[0]
-    table = heading_table(costmap, centres, bins)
-    return table[np.arange(len(cells)), heading_bin(yaw, bins)]
+    return fits_headings(costmap, centres, yaw)
 
 
 def plan_docking(

@@ -141,14 +141,25 @@ def heading_table(costmap: HeadingGrid, points: np.ndarray, bins: int = HEADING_
     return np.concatenate([half, half], axis=1)
 
 
-def fits(costmap: HeadingGrid, x: float, y: float, theta: float) -> bool:
-    """Whether the footprint at (x, y) with heading `theta` (its nearest bin) touches no obstacle cell."""
+def fits_headings(costmap: HeadingGrid, points: np.ndarray, thetas: np.ndarray) -> np.ndarray:
+    """(n,) bool: whether the footprint at each (n, 2) point with its heading (rad, nearest bin) touches no
+    obstacle cell.
+
+    Raises:
+        ValueError: the costmap was built without a footprint.
+    """
     table = costmap.headings_fit
     if table is None:
         raise ValueError("the costmap has no footprint table (build_costmap(footprint=...))")
     bins = 2 * table.shape[0]
-    row = heading_table(costmap, np.array([[x, y]]), bins)[0]
-    return bool(row[int(heading_bin(theta, bins))])
+    pts = np.asarray(points, np.float64).reshape(-1, 2)
+    rows = heading_table(costmap, pts, bins)
+    return np.asarray(rows[np.arange(len(pts)), heading_bin(np.asarray(thetas).reshape(-1), bins)])
+
+
+def fits(costmap: HeadingGrid, x: float, y: float, theta: float) -> bool:
+    """Whether the footprint at (x, y) with heading `theta` (its nearest bin) touches no obstacle cell."""
+    return bool(fits_headings(costmap, np.array([[x, y]]), np.array([theta]))[0])
 
 
 @dataclass(frozen=True)
@@ -267,6 +278,7 @@ __all__ = [
     "bin_headings",
     "fit_table",
     "fits",
+    "fits_headings",
     "heading_bin",
     "heading_profile",
     "heading_table",

@@ -17,7 +17,7 @@ outranked it by up to w, which is worth 15 m of path; on S3 the base criss-cross
 five minutes.)
 
 V_T proper ranks observed places: `revisit_goals`, for when no frontier is left (our addition), scores each free
-cell by the best w V + (1 - w) V_S of the observed cells within a view radius.
+cell by the share of the observed cells within a view radius unseen for long, mixed with the best V_S there.
 """
 
 from __future__ import annotations
@@ -47,8 +47,8 @@ class FrontierGoal:
         far: whether it lies at least d_e from the base (in F_t).
         path_m: that cost in metres of free floor (a clearance-weighted path length).
         value: the ranking value, `score - distance_weight * path_m`.
-        approach: a known cell on the way to a frontier the map does not connect yet (`unreached_frontiers`),
-            not a frontier itself.
+        beyond: for a known cell on the way to a frontier the map does not connect yet (`unreached_frontiers`),
+            that frontier's (x, y); None for a goal that is itself the place to look from.
     """
 
     cell: tuple[int, int]
@@ -58,7 +58,12 @@ class FrontierGoal:
     far: bool
     path_m: float = 0.0
     value: float = 0.0
-    approach: bool = False
+    beyond: tuple[float, float] | None = None
+
+    @property
+    def approach(self) -> bool:
+        """Whether the goal only leads towards an unreached frontier (`beyond`)."""
+        return self.beyond is not None
 
 
 def frontier_scores(
