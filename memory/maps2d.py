@@ -222,6 +222,15 @@ class Maps2D:
             out[lay.cells] = _sigmoid(self.config.beta_t * ((now - t_cell) - self.config.mu_t))
         return out.reshape(lay.grids.shape)
 
+    def last_seen(self, voxels: VoxelMap, cell_size: float | None = None) -> np.ndarray:
+        """The latest time anything in each cell was seen (max over the cell's voxels of t); NaN where empty. A
+        place seen before some moment and not since may have changed since (an object put there out of view)."""
+        lay = self._layout(voxels, cell_size)
+        out = np.full(lay.grids.obstacle.size, np.nan)
+        if lay.starts.size:
+            out[lay.cells] = np.maximum.reduceat(voxels.times(lay.slots), lay.starts)
+        return out.reshape(lay.grids.shape)
+
     def semantic(self, voxels: VoxelMap, query: np.ndarray, cell_size: float | None = None) -> np.ndarray:
         """V_S per cell: σ(β_S (S* − μ_S)) with S* = max over the cell's voxels of f_q · f; NaN where empty."""
         lay = self._layout(voxels, cell_size)

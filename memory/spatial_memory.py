@@ -440,6 +440,10 @@ class SpatialMemory:
         min_z, the time since anything in the cell was seen; see `Maps2D.recency`)."""
         return self._maps.recency(self.voxels, self.last_time if now is None else now, cell_size, newest)
 
+    def last_seen_map(self, cell_size: float | None = None) -> np.ndarray:
+        """Per cell, the latest time anything in it was seen; NaN where nothing was (`Maps2D.last_seen`)."""
+        return self._maps.last_seen(self.voxels, cell_size)
+
     def semantic_map(self, query: np.ndarray, cell_size: float | None = None) -> np.ndarray:
         """V_S = σ(β_S (S* − μ_S)) per cell, S*[x, y] = max_z f_q · f; NaN where nothing was seen."""
         return self._maps.semantic(self.voxels, np.asarray(query, np.float32), cell_size)

@@ -19,6 +19,7 @@ from typing import Any, ClassVar
 
 from py_trees.ports import PortInformation
 
+from dream_bt.errors import TreeRuntimeError
 from dream_bt.nodes.action_node import ERROR_CODE_PORT, ActionNode, LeafFailure, error_code_port
 from drivers.interfaces import CollisionStop, DriverError, Robot
 from skills.config import ManipulationConfig, NavigationConfig
@@ -47,6 +48,19 @@ def query_port(description: str = "what to find, as the user said it") -> PortIn
 def target_port(description: str, required: bool = True) -> PortInformation:
     """A ``target`` port of type `Target`."""
     return PortInformation(data_type=Target, description=description, required=required)
+
+
+def watched_target_ports(found: str) -> dict[str, PortInformation]:
+    """The ports of a search that watches its frames for the query (`skills.observe.FrameWatch`): an optional
+    in/out ``target`` (in: a previous target, whose rejected places are passed over; out: what was `found`) and
+    the radius of a rejected place. Name ``target`` in the leaf's ``INOUT_PORTS``."""
+    return {
+        "target": target_port(
+            f"in: a previous target of the query, whose rejected places are passed over; out: {found}",
+            required=False,
+        ),
+        "stale_distance": config_port("navigation", "stale_distance", "radius of a rejected place (m)"),
+    }
 
 
 class SkillLeaf(ActionNode):
@@ -99,6 +113,22 @@ class SkillLeaf(ActionNode):
     def now(self) -> float:
         """Robot time (s)."""
         return float(self.robot.clock.now())
+
+    def prior_target(self, query: str) -> Target | None:
+        """The target already in the ``target`` port when it is one for `query` (None: the port is not set, holds
+        nothing yet, or holds another object's target)."""
+        if not self.port_given("target"):
+            return None
+        try:
+            prior = self.read("target")
+        except TreeRuntimeError:  # nothing there yet
+            return None
+        return prior if isinstance(prior, Target) and prior.query in ("", query) else None
+
+    def rejected_places(self, query: str) -> tuple[tuple[float, float], ...]:
+        """The rejected places (where it was judged gone) of `prior_target`, if any."""
+        prior = self.prior_target(query)
+        return prior.rejected if prior is not None else ()
 
     def _with_ports(self, section: Any) -> Any:
         import dataclasses

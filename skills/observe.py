@@ -194,7 +194,90 @@ class SightingVote:
         return missed >= self.gone and verified <= 1
 
 
+class FrameWatch:
+    """Look for a query in every frame the memory stores while a search drives and turns, and say when the frames
+    show it.
+
+    Localize after a search sees only what outlives it: retrieval needs the object's voxels to carry its feature
+    (a small object seen from afar gives none), and only keyframes and the last `w_rt` frames keep their colour, so
+    a look around leaves a handful of frames that show a given table. A searching robot looks at each frame as it
+    arrives instead, and stops once the frames show the target (our addition to the paper's exploration, which
+    localizes after each exploration step). One verification is one vote (`SightingVote`): looking at every frame
+    gives a look-alike next to the target many draws at a false accept, so a sighting counts once `confirm` of the
+    last `window` frames verified the query at one place.
+
+    Args:
+        memory: the spatial memory (its newest stored observations).
+        localizer: the hybrid localizer (`localize_in_images`: detection and verification in given images).
+        query: what to look for.
+        rejected: floor-plan places where the object is known to be gone (a look-alike there is not it).
+        rejected_radius: metres around each rejected place.
+        margin_fraction: a verified frame counts only when its box lies this fraction of the image's width inside
+            the border: at the image's edge an object is often cut, its box and depth off, and its position with
+            them (the next frames of a turn or a drive bring it further in).
+        window, confirm, spread: the vote (`SightingVote`).
+    """
+
+    def __init__(
+        self,
+        memory: Any,
+        localizer: Any,
+        query: str,
+        rejected: tuple[tuple[float, float], ...] = (),
+        rejected_radius: float = 0.5,
+        margin_fraction: float = 0.1,
+        window: int = 5,
+        confirm: int = 2,
+        spread: float = 0.2,
+    ) -> None:
+        self.memory = memory
+        self.localizer = localizer
+        self.query = query
+        self.rejected = rejected
+        self.rejected_radius = rejected_radius
+        self.margin_fraction = margin_fraction
+        self.vote = SightingVote(window=window, confirm=confirm, gone=window + 1, spread=spread)
+        newest = recent_image_ids(memory, count=1)
+        self.last_id = newest[0] if newest else -1
+        self.frames_checked = 0
+
+    def _new_image_ids(self) -> list[int]:
+        """The frames stored since the last call that still have their colour, oldest first."""
+        out: list[int] = []
+        for obs in reversed(list(self.memory.observations)):
+            if int(obs.obs_id) <= self.last_id:
+                break
+            if obs.color_jpeg is not None:
+                out.append(int(obs.obs_id))
+        return out[::-1]
+
+    def _verified_in(self, image_id: int) -> Target | None:
+        outcome = self.localizer.localize_in_images(
+            self.query, [image_id], exclude=self.rejected, exclude_radius=self.rejected_radius
+        )
+        if not outcome.found:
+            return None
+        image = self.memory.get_image(outcome.image_id)
+        if image.depth is not None:
+            height, width = image.depth.shape
+            if not box_fully_visible(outcome.box, width, height, margin_px=self.margin_fraction * width):
+                return None
+        return Target.from_localization(outcome, float(image.timestamp)).rejecting(*self.rejected)
+
+    def check(self) -> Target | None:
+        """The target once the frames stored so far confirm it (at the mean of the agreeing sightings), or None."""
+        for image_id in self._new_image_ids():
+            self.last_id = image_id
+            self.frames_checked += 1
+            self.vote.add(self._verified_in(image_id), False)
+            confirmed = self.vote.confirmed()
+            if confirmed is not None:
+                return confirmed
+        return None
+
+
 __all__ = [
+    "FrameWatch",
     "Sighting",
     "SightingVote",
     "box_fully_visible",

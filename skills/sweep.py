@@ -17,6 +17,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from drivers.interfaces import Robot, wrap_angle
 from skills.camera_view import look_configuration, move_arm
 from skills.config import NavigationConfig
@@ -73,6 +75,54 @@ def sector_phases(centre: float, width: float, pitch: float, speed: float) -> li
     return [
         SweepPhase(pitch, speed, 0.0, start_heading=centre),
         SweepPhase(pitch, speed, width, 1.0, start_heading=wrap_angle(centre - width / 2)),
+    ]
+
+
+def covering_sector(
+    points: np.ndarray, base_xy: tuple[float, float], coverage: float = 0.9, bins: int = 36
+) -> tuple[float, float] | None:
+    """The narrowest sector of headings from the base that holds `coverage` of the points (a look need not turn
+    where nothing is left to see), as (centre, width) in radians; None when no sector under 270° does (or there are
+    no points): then the look is a full turn.
+
+    Args:
+        points: (k, 2) floor-plan points worth seeing (unknown cells, cells unseen since some moment).
+        base_xy: the base's (x, y).
+        coverage: the share of the points the sector must hold.
+        bins: heading bins of the histogram the sector is made of.
+    """
+    if len(points) == 0:
+        return None
+    rel = np.asarray(points, np.float64) - np.asarray(base_xy, np.float64)
+    angles = np.mod(np.arctan2(rel[:, 1], rel[:, 0]), 2 * math.pi)
+    counts = np.bincount(np.minimum((angles / (2 * math.pi) * bins).astype(int), bins - 1), minlength=bins)
+    need = coverage * counts.sum()
+    doubled = np.concatenate([counts, counts])
+    sums = np.concatenate([[0], np.cumsum(doubled)])
+    bin_width = 2 * math.pi / bins
+    for span in range(1, int(bins * 0.75)):
+        totals = sums[span : span + bins] - sums[:bins]  # sector of `span` bins starting at each bin
+        start = int(np.argmax(totals))
+        if totals[start] >= need:
+            return wrap_angle((start + span / 2) * bin_width), span * bin_width
+    return None
+
+
+def sector_look_phases(config: NavigationConfig, centre: float, width: float) -> list[SweepPhase]:
+    """The look-around over a sector only: the floor turn from its right edge to its left (when `floor_speed` is
+    not 0), then the raised turn back; the camera's field of view covers half of it beyond each edge.
+
+    Args:
+        config: `floor_pitch`, `floor_speed`, `look_pitch`, `look_speed`.
+        centre: the sector's middle, a map heading (rad).
+        width: its full width (rad).
+    """
+    right, left = wrap_angle(centre - width / 2), wrap_angle(centre + width / 2)
+    if config.floor_speed <= 0:
+        return [SweepPhase(config.look_pitch, config.look_speed, width, 1.0, start_heading=right)]
+    return [
+        SweepPhase(config.floor_pitch, config.floor_speed, width, 1.0, start_heading=right),
+        SweepPhase(config.look_pitch, config.look_speed, width, -1.0, start_heading=left),
     ]
 
 
@@ -180,4 +230,4 @@ class Sweep:
         )
 
 
-__all__ = ["Sweep", "SweepPhase", "look_around_phases", "sector_phases"]
+__all__ = ["Sweep", "SweepPhase", "covering_sector", "look_around_phases", "sector_look_phases", "sector_phases"]

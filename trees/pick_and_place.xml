@@ -5,7 +5,8 @@
   Recovery is tree structure (Nav2 style):
     - AcquireTarget: the memory first (Localize); if it does not know, look around where the robot stands and ask
       again; then explore frontiers until it does (once no frontier is left, look again where the memory is
-      oldest: Revisit, our addition for a target moved onto furniture mapped before).
+      oldest: Revisit, our addition for a target moved onto furniture mapped before). LookAround, Explore and
+      Revisit watch every new frame for the query and end as soon as one shows it.
     - ApproachTarget: navigate to a docking point; when the target is not where memory said (a human moved
       it), Reacquire it nearby, or explore again, then navigate again.
     - a failed Pickup or Place is followed by Reacquire and a new approach.
@@ -49,14 +50,15 @@
     <Fallback name="acquire">
       <Localize name="localize" query="{query}" target="{target}"/>
       <Sequence name="look_first">
-        <LookAround name="look_around"/>
+        <LookAround name="look_around" query="{query}" target="{target}"/>
         <Localize name="localize_after_look" query="{query}" target="{target}"/>
       </Sequence>
       <RetryUntilSuccessful name="explore_until_found" num_attempts="30">
         <Sequence name="explore_step">
           <Fallback name="explore_or_revisit">
-            <Explore name="explore" query="{query}" min_goal_distance="0.85" error_code="{explore_failure}"/>
-            <Revisit name="revisit" query="{query}" min_goal_distance="0.85"
+            <Explore name="explore" query="{query}" target="{target}" min_goal_distance="0.85"
+                     error_code="{explore_failure}"/>
+            <Revisit name="revisit" query="{query}" target="{target}" min_goal_distance="0.85"
                      _skipIf="explore_failure != 'no_frontier'"/>
           </Fallback>
           <Localize name="localize_after_explore" query="{query}" target="{target}"/>

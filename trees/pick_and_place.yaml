@@ -1,4 +1,3 @@
-# The YAML twin of pick_and_place.xml (dream-bt convert trees/pick_and_place.xml trees/pick_and_place.yaml).
 BTCPP_format: 4
 main_tree_to_execute: PickAndPlace
 trees:
@@ -87,6 +86,8 @@ trees:
           children:
           - LookAround:
               name: look_around
+              query: '{query}'
+              target: '{target}'
           - Localize:
               name: localize_after_look
               query: '{query}'
@@ -104,11 +105,13 @@ trees:
                   - Explore:
                       name: explore
                       query: '{query}'
+                      target: '{target}'
                       min_goal_distance: '0.85'
                       error_code: '{explore_failure}'
                   - Revisit:
                       name: revisit
                       query: '{query}'
+                      target: '{target}'
                       min_goal_distance: '0.85'
                       _skipIf: explore_failure != 'no_frontier'
               - Localize:

@@ -4,7 +4,7 @@
 
     <RetryUntilSuccessful num_attempts="8">
       <Sequence>
-        <Explore query="{object}" error_code="{why}"/>
+        <Explore query="{object}" target="{object_target}" error_code="{why}"/>
         <Localize query="{object}" target="{object_target}"/>
       </Sequence>
     </RetryUntilSuccessful>
@@ -27,6 +27,18 @@ reachable on the map (a doorway that drift smeared shut: walls merged from drift
 leaf drives to the reachable cell nearest to the nearest of them and looks around there, where the local layer's
 fresh frames can open the doorway; a frontier still unknown after its look is not chosen again soon.
 
+For a target known to have moved (the `target` port holds one with rejected places: Navigate found it gone), the
+candidates are the frontier goals and also the known places unseen since the target was last seen where it was
+(`revisit_goals` on `unseen_since` of the memory's last-seen map: a human put it down out of view, somewhere the
+robot has not looked since), in one ranking by value (a place all of whose surroundings are unseen since scores as
+a frontier does); a run to such a place succeeds after its look, whatever it added to the map (our addition).
+
+While it drives and looks, the leaf looks for the query in every frame the memory stores
+(`skills.observe.FrameWatch`, our addition): the first verified sighting ends the run with SUCCESS and writes it to
+`target` when the port is given, so the base does not finish a drive and a look around past the object. A
+previous target in that port lends its rejected places (where the object was judged gone): a look-alike there
+does not count.
+
 FAILURE reasons: ``no_frontier`` (no reachable frontier is left: the reachable world is explored, or every
 frontier failed before), ``nothing_new`` (the run ended without the known area growing), ``blocked`` (contacts
 three times in one run), ``unreachable`` (the base itself is off the map). Goals that failed (unreachable or
@@ -36,6 +48,7 @@ blocked) are remembered across runs of the node, so a retrying tree does not pic
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 from py_trees.ports import PortInformation
@@ -45,14 +58,16 @@ from dream_bt.nodes.base import Status
 from skills.base_motion import BaseMotion, FollowConfig, MotionResult
 from skills.camera_view import look_configuration, move_arm
 from skills.config import NavigationConfig
-from skills.leaf import SkillLeaf, config_port, query_port
+from skills.leaf import SkillLeaf, config_port, query_port, watched_target_ports
 from skills.navigation.approach import approach_path
-from skills.navigation.astar import PlannedPath, UnreachableError, plan_path
+from skills.navigation.astar import PlannedPath, UnreachableError, plan_path, search_from
 from skills.navigation.costmap import Costmap
-from skills.navigation.frontier import FrontierGoal, explore_goals, unreached_frontiers
+from skills.navigation.frontier import FrontierGoal, explore_goals, revisit_goals, unreached_frontiers, unseen_since
 from skills.navigation.horizon import truncate_path
-from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap
-from skills.sweep import Sweep, look_around_phases
+from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap, padded
+from skills.observe import FrameWatch
+from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases
+from skills.target import Target
 
 EXCLUSION_RADIUS = 0.5
 """A frontier this close (m) to a goal that failed is not chosen while that goal is remembered."""
@@ -87,6 +102,14 @@ REMEMBERED_LOOKS = 60
 
 MAX_APPROACH_TRIES = 5
 """Unreached frontiers (at least 1 m apart, nearest first) tried for an approach goal before giving up."""
+
+LOOK_RANGE_M = 3.0
+"""At a goal, the unknown cells (and, for a target known to have moved, those unseen since it went) from
+`blind_radius` out to this range decide which way to look: a look around sees the floor to about 2.6 m."""
+
+SECTOR_COVERAGE = 0.9
+"""The look turns only through the narrowest sector that holds this share of those cells (a full turn when that
+is 270° or more): behind a base that just drove in there is usually nothing left to see."""
 
 MAX_BLOCKS = 3
 """Contacts or stalls in one run before the leaf gives up as ``blocked``."""
@@ -133,8 +156,10 @@ class Explore(SkillLeaf):
         "horizon_waypoints": config_port("navigation", "horizon_waypoints", "waypoints followed before replanning"),
         "explore_goals": config_port("navigation", "explore_goals", "goals one run heads for before looking"),
         "cruise_speed": config_port("navigation", "cruise_speed", "base speed on open floor (m/s)"),
+        **watched_target_ports("the target when the frames showed it during the search (the run ends then)"),
     }
     OUTPUT_PORTS: dict[str, PortInformation] = {ERROR_CODE_PORT: error_code_port()}
+    INOUT_PORTS: ClassVar[frozenset[str]] = frozenset({"target"})
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
@@ -142,6 +167,8 @@ class Explore(SkillLeaf):
         self.stats[self.NONE_LEFT] = 0
         self.stats["approaches"] = 0  # runs that headed for a frontier the map did not connect
         self.stats["tight_turns"] = 0  # horizons whose headings could not be joined up (`heading_profile`)
+        self.stats["sightings"] = 0  # runs that ended because a frame showed the query
+        self.stats["sector_looks"] = 0  # looks at a goal that turned through a sector only
         #: Goals that failed, newest last: a frontier near one is not chosen (kept across runs of the node).
         self.failed_goals: list[tuple[float, float]] = []
         #: Where this node looked around, newest last (kept across runs; see `_looked_at`).
@@ -163,6 +190,12 @@ class Explore(SkillLeaf):
         self.known_before = self._known_cells()
         query = str(self.read("query"))
         self.query_feature = np.asarray(self.localizer.text_encoder.encode([query]), np.float32)[0]
+        self.seen: Target | None = None
+        prior = self.prior_target(query)
+        rejected = prior.rejected if prior is not None else ()
+        # A target judged gone (rejected places) was last seen at `seen_at`: a place unseen since may hold it now.
+        self.lost_since = prior.seen_at if prior is not None and prior.rejected else None
+        self.watch = FrameWatch(self.memory, self.localizer, query, rejected, nav.stale_distance) if query else None
         if self._look_first():
             # Nothing mapped under the base yet (a fresh start): looking around here is the first exploration.
             return self._look_around()
@@ -172,6 +205,8 @@ class Explore(SkillLeaf):
 
     def on_poll(self) -> Status:
         self.ticks += 1
+        if self.watch is not None and (seen := self.watch.check()) is not None:
+            return self._saw(seen)
         if self.sweep is not None:
             if self.sweep.step():
                 pose = self.motion.pose()
@@ -196,11 +231,16 @@ class Explore(SkillLeaf):
                 f"{self._to_go():.1f} m to go"
             )
         else:
+            heading = "revisiting a place unseen since the target went" if self._lost_place() else self.HEADING
             self.feedback(
-                f"{self.HEADING} {self.rank + 1}/{self.candidates} (score {self.goal.score:.2f}), "
+                f"{heading} {self.rank + 1}/{self.candidates} (score {self.goal.score:.2f}), "
                 f"{self._to_go():.1f} m to go"
             )
         return Status.RUNNING
+
+    def on_success(self) -> None:
+        if self.seen is not None and self.port_given("target"):
+            self.write("target", self.seen)
 
     def stop_motion(self) -> None:
         self.robot.base.stop()  # the motion and the sweep both command only the base
@@ -285,7 +325,8 @@ class Explore(SkillLeaf):
         xy = np.array([goal.xy for goal in goals])
         looks = np.array(self.looked_from)
         gaps = np.linalg.norm(xy[:, None, :] - looks[None, :, :], axis=2)
-        return np.asarray(gaps.min(axis=1) < LOOKED_RADIUS)
+        revisits = np.array([goal.revisit for goal in goals])
+        return np.asarray((gaps.min(axis=1) < LOOKED_RADIUS) & ~revisits)
 
     def _approach_goal(self, costmap: Costmap) -> FrontierGoal | None:
         """With no frontier reachable but some on the map, the reachable cell nearest to one of the nearest of them
@@ -319,14 +360,38 @@ class Explore(SkillLeaf):
         return on_grid(recency, grids.origin, costmap), on_grid(semantic, grids.origin, costmap)
 
     def _goals(self, costmap: Costmap) -> list[FrontierGoal]:
-        """The goal candidates, best first (frontier goals, Eq. explore_goals).
+        """The goal candidates, best first: frontier goals (Eq. explore_goals) and, for a target known to have
+        moved, also the places unseen since it was last seen (`revisit_goals` on `unseen_since`, our addition),
+        one ranking by value.
 
         Raises:
             UnreachableError: none, or the base's own reasons.
         """
         pose = self.motion.pose()
+        base = (pose.x, pose.y)
         recency, semantic = self._value_maps(costmap)
-        return explore_goals(costmap, (pose.x, pose.y), recency, semantic, self.nav, self.nav.score_radius)
+        if self.lost_since is None:
+            return explore_goals(costmap, base, recency, semantic, self.nav, self.nav.score_radius)
+        search = search_from(costmap, base)
+        try:
+            goals = explore_goals(costmap, base, recency, semantic, self.nav, self.nav.score_radius, search=search)
+        except UnreachableError as error:
+            if error.reason != "no_frontier":
+                raise
+            goals = []
+        grids = self.memory.grid_maps(PLAN_CELL_SIZE)
+        last_seen = on_grid(self.memory.last_seen_map(PLAN_CELL_SIZE), grids.origin, costmap)
+        try:
+            stale = revisit_goals(
+                costmap, base, unseen_since(last_seen, self.lost_since), semantic, self.nav, search=search
+            )
+        except UnreachableError:
+            stale = []
+        if not goals and not stale:
+            raise UnreachableError(
+                "no_frontier", "no frontier left, and every place in reach was seen since the target went"
+            )
+        return sorted([*goals, *stale], key=lambda goal: (-goal.value, goal.path_cost))
 
     def _choose_goal(self) -> None:
         """Head for the best frontier goal that A* reaches (a new goal of this run)."""
@@ -352,6 +417,10 @@ class Explore(SkillLeaf):
         cell = costmap.cell_of(xy)
         return bool(costmap.in_bounds(cell) and costmap.grids.unknown[cell])
 
+    def _lost_place(self) -> bool:
+        """Whether this run's goal is a known place looked at again for a target known to have moved."""
+        return self.goals_this_run > 0 and self.goal.revisit and self.lost_since is not None
+
     def _goal_cell_free(self) -> bool:
         """Whether the goal's cell is on the planning grid and not lethal."""
         costmap = self.planner.costmap(self.motion.pose())
@@ -362,8 +431,8 @@ class Explore(SkillLeaf):
         """Whether the goal is still worth heading for: unexplored (or the last goal of the run) and not lethal."""
         if not self._goal_cell_free():
             return False
-        if self.goal.approach:
-            return True  # a known cell on the way to a frontier: driven to, then the base looks around
+        if self.goal.approach or self.goal.revisit:
+            return True  # a known cell (on the way to a frontier, or to look again from): driven to, then a look
         return self._still_unknown(self.goal.xy) or self.goals_this_run >= max(1, self.nav.explore_goals)
 
     def _replan(self) -> None:
@@ -410,13 +479,51 @@ class Explore(SkillLeaf):
         return Status.RUNNING
 
     # ------------------------------------------------------------------ at the goal
+    def _saw(self, seen: Target) -> Status:
+        """A frame showed the query: the search is over (the tree localizes it next)."""
+        self.robot.base.stop()
+        self.seen = seen
+        self.stats["sightings"] += 1
+        self.feedback(f"saw {seen} on the way ({self.watch.frames_checked if self.watch else 0} frames looked at)")
+        return Status.SUCCESS
+
     def _look_around(self) -> Status:
         self.motion.stop()
-        self.sweep = Sweep(self.robot, look_around_phases(self.nav))
+        self.sweep = Sweep(self.robot, self._look_phases())
         self.sweep.start()
         where = f"reached {self.GOAL} {self.goals_this_run}" if self.goals_this_run else "no map here yet"
         self.feedback(f"{where}; {self.sweep.describe()}")
         return Status.RUNNING
+
+    def _look_phases(self) -> list[SweepPhase]:
+        """The look at a goal: over the sector that holds most of what is left to see around it (our addition to
+        the paper's look around, which turns full circles), a full turn on a fresh start."""
+        if not self.goals_this_run:
+            return look_around_phases(self.nav)
+        pose = self.motion.pose()
+        sector = covering_sector(self._worth_seeing((pose.x, pose.y)), (pose.x, pose.y), SECTOR_COVERAGE)
+        if sector is None:
+            return look_around_phases(self.nav)
+        self.stats["sector_looks"] += 1
+        return sector_look_phases(self.nav, *sector)
+
+    def _worth_seeing(self, base_xy: tuple[float, float]) -> np.ndarray:
+        """(k, 2) floor points within the look's range that a look should see: unknown cells, and for a target
+        known to have moved, cells unseen since it went."""
+        memory_grids = self.memory.grid_maps(PLAN_CELL_SIZE)
+        grids = padded(memory_grids, np.array([base_xy]), LOOK_RANGE_M)
+        cells = [np.argwhere(np.asarray(grids.unknown, bool))]
+        points = [grids.to_world(cells[0])[:, :2]] if len(cells[0]) else []
+        if self.lost_since is not None:
+            last = self.memory.last_seen_map(PLAN_CELL_SIZE)
+            stale = np.argwhere(~np.isnan(last) & (np.nan_to_num(last, nan=np.inf) < self.lost_since))
+            if len(stale):
+                points.append(memory_grids.to_world(stale)[:, :2])
+        if not points:
+            return np.zeros((0, 2))
+        xy = np.concatenate(points)
+        r = np.linalg.norm(xy - np.asarray(base_xy), axis=1)
+        return xy[(r >= self.nav.blind_radius) & (r <= LOOK_RANGE_M)]
 
     def _finish(self) -> Status:
         looked_for = (self.goal.beyond or self.goal.xy) if self.goals_this_run else None
@@ -424,6 +531,9 @@ class Explore(SkillLeaf):
             # Looked at from next to it and still unknown (the floor behind a table's legs, under a shelf): the
             # camera cannot see it from where the base can stand, so it is not chosen again soon.
             self._remember_failure(looked_for)
+        if self._lost_place():
+            self.feedback(f"looked again where the target may be now (score {self.goal.score:.2f})")
+            return Status.SUCCESS  # a known place: what it refreshed counts, not what it added
         gained = self._known_cells() - self.known_before
         if gained < MIN_NEW_CELLS:
             self.stats["nothing_new"] += 1

@@ -9,19 +9,23 @@ The sweep has two turns. The first, quick one (`floor_speed`) keeps the camera l
 pose's 40°) and maps the floor around the base, which the raised camera cannot see; the second, slower one
 (`look_speed`, 0.5 rad/s: SLAM's 5 Hz frames lie 6° apart, a tenth of the camera's field of view) tilts it up
 to `look_pitch` for the table tops and what lies beyond (`skills.sweep.Sweep`, which Explore and Reacquire
-share). The frames reach the memory through perception, beside the tree. With a `query`, the leaf localizes it
-at the end and writes `target` when found; it succeeds either way (it looked).
+share). The frames reach the memory through perception, beside the tree. With a `query`, the leaf looks for it in
+every new frame (`skills.observe.FrameWatch`) and ends at the first that shows it, else localizes it at the end;
+it writes `target` when found and succeeds either way (it looked). A previous target in `target` lends its
+rejected places: a look-alike where the object was judged gone does not count.
 """
 
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
 from dream_bt.nodes.base import Status
-from skills.leaf import SkillLeaf, config_port, target_port
+from skills.leaf import SkillLeaf, config_port, watched_target_ports
+from skills.observe import FrameWatch
 from skills.sweep import Sweep, look_around_phases
 from skills.target import Target
 
@@ -37,21 +41,29 @@ class LookAround(SkillLeaf):
         "look_speed": config_port("navigation", "look_speed", "turn rate of the main turn (rad/s)"),
         "floor_pitch": config_port("navigation", "floor_pitch", "camera pitch of the floor turn (deg)"),
         "floor_speed": config_port("navigation", "floor_speed", "turn rate of the floor turn (rad/s); 0 skips it"),
+        **watched_target_ports("the target if the sweep found it"),
     }
-    OUTPUT_PORTS: dict[str, PortInformation] = {
-        "target": target_port("the target if the sweep found it", required=False),
-        ERROR_CODE_PORT: error_code_port(),
-    }
+    OUTPUT_PORTS: dict[str, PortInformation] = {ERROR_CODE_PORT: error_code_port()}
+    INOUT_PORTS: ClassVar[frozenset[str]] = frozenset({"target"})
 
     def on_start(self) -> Status:
         nav = self.navigation
         self.found: Target | None = None
+        query = str(self.read("query"))
+        rejected = self.rejected_places(query)
+        self.watch = FrameWatch(self.memory, self.localizer, query, rejected, nav.stale_distance) if query else None
         self.sweep = Sweep(self.robot, look_around_phases(nav, math.radians(float(self.read("sweep")))))
         self.sweep.start()
         self.feedback(self.sweep.describe())
         return Status.RUNNING
 
     def on_poll(self) -> Status:
+        if self.watch is not None and (seen := self.watch.check()) is not None:
+            # A frame of the sweep shows the query: the rest of the turn would only show it again.
+            self.robot.base.stop()
+            self.found = seen
+            self.feedback(f"saw {seen} while looking around")
+            return Status.SUCCESS
         if self.sweep.step():
             return self._finish()
         self.feedback(self.sweep.describe())
@@ -60,9 +72,10 @@ class LookAround(SkillLeaf):
     def _finish(self) -> Status:
         query = str(self.read("query"))
         if query:
-            outcome = self.localizer.localize(query)
+            rejected = self.rejected_places(query)
+            outcome = self.localizer.localize(query, exclude=rejected, exclude_radius=self.navigation.stale_distance)
             if outcome.found:
-                self.found = Target.from_localization(outcome, self.now())
+                self.found = Target.from_localization(outcome, self.now()).rejecting(*rejected)
                 self.feedback(f"looked around; found {self.found}")
                 return Status.SUCCESS
         self.feedback("looked around")

@@ -77,6 +77,10 @@ CORRIDOR_SLACK_M = 0.1
 """Added to `object_radius` in the docking corridor check: the localized centre is a few centimetres off, and the
 object's voxels smear by a cell or two, so the obstacle cells right around it are its own."""
 
+BAD_DOCK_RADIUS_M = 0.4
+"""Docking cells this close to a place where the turn to face the target met furniture come last: 0.2 m picked a
+cell beside the same table edge, whose turn met it again (S2, measured)."""
+
 DOCKING_MARGIN_M = 0.1
 """A docking point this much nearer than d_m is preferred: the margin for a target localized a little off."""
 
@@ -237,14 +241,18 @@ class Navigate(SkillLeaf):
 
     def _docking_path(self, costmap: Costmap, base_xy: tuple[float, float]) -> np.ndarray:
         """The path to the docking point: one within `DOCKING_MARGIN_M` less than d_m first, so that a target
-        localized a little off still ends within the arrival distance, else one within d_m.
+        localized a little off still ends within the arrival distance, else one within d_m, else (our addition:
+        chairs round a table can leave no cell within d_m) one within `DOCKING_MARGIN_M` less than the arrival
+        distance, which the paper's criterion still accepts.
 
         Raises:
-            UnreachableError: no docking point within d_m (see `plan_docking`).
+            UnreachableError: no docking point within the last of those (see `plan_docking`).
         """
         radius = self.cfg.object_radius + CORRIDOR_SLACK_M
         tight = dataclasses.replace(self.cfg, docking_distance=self.cfg.docking_distance - DOCKING_MARGIN_M)
-        for cfg in (tight, self.cfg):
+        loose = dataclasses.replace(self.cfg, docking_distance=self.cfg.arrival_distance - DOCKING_MARGIN_M)
+        tries = [tight, self.cfg] + ([loose] if loose.docking_distance > self.cfg.docking_distance else [])
+        for cfg in tries:
             try:
                 plan = plan_docking(
                     costmap,
@@ -255,9 +263,10 @@ class Navigate(SkillLeaf):
                     turn_clearance=TURN_CLEARANCE_M,
                     sight_height=self.target.position[2] - costmap.grids.floor_height,
                     avoid=self.bad_docks,
+                    avoid_radius=BAD_DOCK_RADIUS_M,
                 )
             except UnreachableError:
-                if cfg is self.cfg:
+                if cfg is tries[-1]:
                     raise
                 continue
             return plan.path.waypoints

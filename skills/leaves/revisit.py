@@ -7,9 +7,10 @@
       <Revisit query="{object}" error_code="{why}"/>
     </Fallback>
 
-The paper's exploration (Explore) heads only for frontier cells, so once the reachable world is mapped it has
-nowhere to go, while a human may have put the target on a table the robot mapped before (the memory saw that
-table empty, and its features say nothing of the target). Revisit looks again where the memory is oldest: the
+The paper's exploration (Explore) heads only for frontier cells (and ours, for a target known to have moved, also
+for the places unseen since it went), so once the reachable world is mapped it has nowhere to go, while a human
+may have put the target on a table the robot mapped before (the memory saw that table empty, and its features say
+nothing of the target), or the robot looked there and missed it. Revisit looks again where the memory is oldest: the
 goal is a reachable free cell with the largest share of its surroundings, within `VIEW_RADIUS`, unseen for long,
 by the staleness map (how long since *anything* in a cell was seen, `memory.maps2d.Maps2D.recency` with
 ``newest``), mixed with the semantic map V_S of the query as in the exploration score, and ranked as frontier goals are
@@ -29,15 +30,11 @@ import numpy as np
 from dream_bt.nodes.base import Status
 from skills.leaves.explore import Explore
 from skills.navigation.costmap import Costmap
-from skills.navigation.frontier import FrontierGoal, revisit_goals
+from skills.navigation.frontier import MIN_STALE, VIEW_RADIUS, FrontierGoal, revisit_goals
+from skills.sweep import SweepPhase, look_around_phases
 
-VIEW_RADIUS = 1.5
-"""Metres around a goal whose staleness it is scored by: what a look around from there sees well (table tops
-within about 1.5 m at the look's 15-40° camera pitch)."""
-
-MIN_STALE = 0.2
-"""The share of the observed cells within `VIEW_RADIUS` of a goal that must have gone unseen for long (staleness
-σ(β_T (T − μ_T)) at least 0.5: T at least μ_T, 30 s with the default memory parameters)."""
+# The share of the observed cells within `VIEW_RADIUS` of a goal that must have gone unseen for long (`MIN_STALE`):
+# staleness σ(β_T (T − μ_T)) at least 0.5, T at least μ_T, 30 s with the default memory parameters.
 
 
 class Revisit(Explore):
@@ -56,6 +53,14 @@ class Revisit(Explore):
 
     def _approach_goal(self, costmap: Costmap) -> FrontierGoal | None:
         return None  # nothing unreached to head for: the stale places are all known cells
+
+    def _look_phases(self) -> list[SweepPhase]:
+        return look_around_phases(self.nav)  # a stale place is stale all round
+
+    def _lost_place(self) -> bool:
+        # Explore already looks at the places unseen since a moved target went; Revisit, once those are used up
+        # too, goes by how long ago each place was seen.
+        return False
 
     def _goals(self, costmap: Costmap) -> list[FrontierGoal]:
         pose = self.motion.pose()

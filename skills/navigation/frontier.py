@@ -34,6 +34,13 @@ from skills.navigation.costmap import CARDINAL_COST, DIAGONAL_COST, Costmap
 MIN_FRONTIER_RUN = 10
 """Frontier cells count in 8-connected runs of at least this many (0.5 m of frontier at 5 cm cells)."""
 
+VIEW_RADIUS = 1.5
+"""Metres around a revisit goal whose staleness it is scored by: what a look around from there sees well (table
+tops within about 1.5 m at the look's 15-40° camera pitch)."""
+
+MIN_STALE = 0.2
+"""The share of the observed cells within `VIEW_RADIUS` of a revisit goal that must be stale for it to count."""
+
 
 @dataclass(frozen=True)
 class FrontierGoal:
@@ -49,6 +56,7 @@ class FrontierGoal:
         value: the ranking value, `score - distance_weight * path_m`.
         beyond: for a known cell on the way to a frontier the map does not connect yet (`unreached_frontiers`),
             that frontier's (x, y); None for a goal that is itself the place to look from.
+        revisit: a known place to look again from (`revisit_goals`), not a frontier cell.
     """
 
     cell: tuple[int, int]
@@ -59,6 +67,7 @@ class FrontierGoal:
     path_m: float = 0.0
     value: float = 0.0
     beyond: tuple[float, float] | None = None
+    revisit: bool = False
 
     @property
     def approach(self) -> bool:
@@ -103,6 +112,17 @@ def stale_fraction(costmap: Costmap, staleness: np.ndarray, radius: float, level
     seen = convolve(observed.astype(np.float64), disc, mode="constant")
     old = convolve(stale.astype(np.float64), disc, mode="constant")
     return np.where(seen > 0, old / np.maximum(seen, 1.0), 0.0)
+
+
+def unseen_since(last_seen: np.ndarray, since: float) -> np.ndarray:
+    """A staleness map for `stale_fraction`: 1 where a cell was last seen before `since` (it may have changed since
+    then, out of view), 0 where it was seen since, NaN where never.
+
+    Args:
+        last_seen: per cell, the latest time anything in it was seen (`memory.maps2d.Maps2D.last_seen`).
+        since: robot time (s), e.g. when a target that has since gone was last seen where it was.
+    """
+    return np.where(np.isnan(last_seen), np.nan, (np.nan_to_num(last_seen, nan=0.0) < since).astype(np.float64))
 
 
 def _check(costmap: Costmap, recency: np.ndarray, semantic: np.ndarray, weight: float) -> None:
@@ -150,6 +170,7 @@ def explore_goals(
     config: NavigationConfig,
     score_radius: float = 0.3,
     min_run: int = MIN_FRONTIER_RUN,
+    search: SearchTree | None = None,
 ) -> list[FrontierGoal]:
     """The exploration goal candidates, best first (Eq. explore_goals).
 
@@ -161,6 +182,7 @@ def explore_goals(
         config: `min_goal_distance` (d_e), `recency_weight` (w) and `distance_weight`.
         score_radius: see `frontier_scores`.
         min_run: frontier cells count only in 8-connected runs of at least this many cells.
+        search: the search tree from the base on `costmap` when the caller has it (`search_from`).
 
     Raises:
         UnreachableError: ("no_frontier") the map has no reachable frontier cell outside the inflation, or the
@@ -175,7 +197,7 @@ def explore_goals(
         raise UnreachableError(
             "no_frontier", f"the map has no frontier run of {min_run} cells or more outside the inflated obstacles"
         )
-    tree = search_from(costmap, base_xy)
+    tree = search if search is not None else search_from(costmap, base_xy)
     costs = _frontier_costs(tree, frontier)
     reached = costs < UNREACHED
     if not reached.any():
@@ -226,6 +248,7 @@ def _ranked(
     costs: np.ndarray,
     scores: np.ndarray,
     config: NavigationConfig,
+    revisit: bool = False,
 ) -> list[FrontierGoal]:
     """The reached candidate `cells` as goals, best value first: those at least d_e from the base when there are
     any (F_t), else all (G_t), ranked by score less `distance_weight` per metre of path."""
@@ -248,6 +271,7 @@ def _ranked(
             bool(far[k]),
             float(path_m[k]),
             float(values[k]),
+            revisit=revisit,
         )
         for k in order
     ]
@@ -259,8 +283,9 @@ def revisit_goals(
     staleness: np.ndarray,
     semantic: np.ndarray,
     config: NavigationConfig,
-    view_radius: float,
-    min_stale: float,
+    view_radius: float = VIEW_RADIUS,
+    min_stale: float = MIN_STALE,
+    search: SearchTree | None = None,
 ) -> list[FrontierGoal]:
     """Places to look again from when no frontier is left (our addition to the paper's exploration): reachable
     free cells scored by w F + (1 - w) V_S, F the share of the observed cells within `view_radius` that have gone
@@ -279,6 +304,7 @@ def revisit_goals(
         config: `recency_weight` (w), `min_goal_distance` (d_e), `distance_weight`.
         view_radius: metres around a goal that a look from there sees well.
         min_stale: goals with a smaller stale share F are left out (looking again there would show little).
+        search: the search tree from the base on `costmap` when the caller has it (`search_from`).
 
     Raises:
         UnreachableError: ("nothing_stale") no reachable cell has enough stale cells in view, or the base's own
@@ -290,14 +316,24 @@ def revisit_goals(
     best_semantic = _best_within(costmap, np.nan_to_num(semantic, nan=0.0), view_radius)
     scores = config.recency_weight * share + (1.0 - config.recency_weight) * best_semantic
     free = np.asarray(costmap.grids.navigable, bool) & ~costmap.lethal
-    tree = search_from(costmap, base_xy)
+    tree = search if search is not None else search_from(costmap, base_xy)
     costs = np.where(free, tree.distance.astype(np.int64), UNREACHED)
     reached = (costs < UNREACHED) & (share >= min_stale)
     if not reached.any():
         raise UnreachableError(
             "nothing_stale", f"no reachable place sees {min_stale:.0%} of its surroundings unseen for long"
         )
-    return _ranked(costmap, base_xy, _roomy_first(costmap, reached), costs, scores, config)
+    return _ranked(costmap, base_xy, _roomy_first(costmap, reached), costs, scores, config, revisit=True)
 
 
-__all__ = ["FrontierGoal", "explore_goals", "frontier_scores", "revisit_goals", "stale_fraction", "unreached_frontiers"]
+__all__ = [
+    "MIN_STALE",
+    "VIEW_RADIUS",
+    "FrontierGoal",
+    "explore_goals",
+    "frontier_scores",
+    "revisit_goals",
+    "stale_fraction",
+    "unreached_frontiers",
+    "unseen_since",
+]

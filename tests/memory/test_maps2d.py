@@ -1,4 +1,4 @@
-"""2D maps: obstacle / navigable / frontier cells with the 0.2 m ground threshold, V_T and V_S."""
+"""2D maps: obstacle / navigable / frontier cells with the 0.2 m ground threshold, V_T, the last-seen map and V_S."""
 
 from __future__ import annotations
 
@@ -72,6 +72,26 @@ def test_recency_map_grows_with_time_since_seen() -> None:
     # V_T = σ(β_T (T* − μ_T)) with β_T = 1, μ_T = 5
     assert np.allclose(v_now[seen], 1 / (1 + np.exp(5.0)))
     assert np.allclose(v_later[seen], 1 / (1 + np.exp(-5.0)))
+
+
+def test_last_seen_map_holds_the_newest_sighting_of_each_cell() -> None:
+    # Given the scene seen at t = 0, then the crate's side seen again at t = 7 from another place
+    mem, enc = scene_memory(t=0.0)
+    renderer = RoomRenderer([FLOOR, CRATE, LOW])
+    k = np.array([[80.0, 0, 40], [0, 80.0, 30], [0, 0, 1]])
+    pose = look_at(np.array([0.6, -1.6, 1.2]), np.array([0.6, 0.0, 0.2]))
+    rgb, depth = renderer.render(k, pose, (60, 80))
+    mem.add_frame(rgb, depth, k, pose, 7.0, enc.encode_image(rgb), True)
+    # When the last-seen map is read
+    last = mem.last_seen_map()
+    g = mem.grid_maps()
+    # Then each known cell holds 0 or 7, the crate 7, and unknown cells nothing
+    seen = ~np.isnan(last)
+    assert np.array_equal(seen, ~g.unknown)
+    assert set(np.unique(last[seen]).tolist()) <= {0.0, 7.0}
+    crate = tuple(g.to_cell(np.array([[0.6, 0.0, 0.0]]))[0])
+    assert last[crate] == 7.0
+    assert (last[seen] == 0.0).any(), "the far side of the floor was seen only at t = 0"
 
 
 def test_semantic_map_is_high_where_the_query_matches() -> None:

@@ -1,5 +1,5 @@
-"""Explore on the simulator: exploration finds an object that was never in view, and ends with no_frontier once a
-closed room is all seen.
+"""Explore on the simulator: exploration finds an object that was never in view (and stops as soon as a frame shows
+it), and ends with no_frontier once a closed room is all seen.
 
 Narrative tests in the py_trees style on small scenes written to tmp_path (format: docs/simulator.md), with a
 160 x 120 camera and a look-around turn of 1 rad/s (`look_speed`) to keep them short. Ground truth is read only to
@@ -58,7 +58,7 @@ human: {target: cup, mode: never}
 """
 
 FIND = (
-    '<RetryUntilSuccessful num_attempts="8"><Sequence><Explore query="{q}"/>'
+    '<RetryUntilSuccessful num_attempts="8"><Sequence><Explore query="{q}" target="{t}"/>'
     '<Localize query="{q}" target="{t}"/></Sequence></RetryUntilSuccessful>'
 )
 
@@ -96,6 +96,32 @@ def test_exploration_finds_a_mug_in_the_room_behind_the_wall(tmp_path: Path) -> 
     found = run.outputs["t"]
     assert math.dist(found.position, mug) < 0.3, f"found {found}, the mug is at {mug}"
     assert true_base_pose(session).y > 2.5, "the base should have gone through the door"
+
+
+def test_exploration_that_sees_the_mug_on_the_way_stops_there(tmp_path: Path) -> None:
+    # Given the robot in the lower room, the blue mug behind the wall in the upper one
+    session = _session(tmp_path, "two_rooms", TWO_ROOMS)
+    mug = true_position(session, "blue mug")
+    # When it explores, run after run, with a target port to write what a frame shows
+    tree = (
+        '<RetryUntilSuccessful num_attempts="8"><Sequence><Explore query="blue mug" target="{t}"/>'
+        '<Localize query="blue mug" target="{t}" recent_images="0"/></Sequence></RetryUntilSuccessful>'
+    )
+    run = tick_leaf(tree, session, budget_s=150)
+    # Then an Explore run ended because a frame showed the mug, before its look around was over
+    assert run.status == "SUCCESS", run.message
+    explore = next(node for node in _tree_nodes(run.leaf) if isinstance(node, Explore))
+    assert explore.stats["sightings"] == 1, explore.stats
+    # And what it saw is the mug (seen from afar, so a few decimetres off; Navigate refines it on the way)
+    assert explore.seen is not None
+    assert math.dist(explore.seen.position, mug) < 0.5, f"saw {explore.seen}, the mug is at {mug}"
+
+
+def _tree_nodes(any_node: object) -> list[object]:
+    root = any_node
+    while getattr(root, "parent", None) is not None:
+        root = root.parent  # type: ignore[attr-defined]
+    return list(root.iterate())  # type: ignore[attr-defined]
 
 
 def test_exploration_ends_with_no_frontier_once_the_closed_room_is_seen(tmp_path: Path) -> None:

@@ -27,7 +27,7 @@ from skills.navigation import (
 )
 from skills.navigation.costmap import Costmap
 from skills.navigation.docking import local_free
-from skills.navigation.frontier import unreached_frontiers
+from skills.navigation.frontier import unreached_frontiers, unseen_since
 
 CELL = 0.1
 HALF_WIDTH = 0.25  # the Ranger Mini's 0.50 m width; with the 0.05 m margin r = 0.30 m
@@ -309,6 +309,26 @@ def test_with_the_map_complete_revisit_goals_look_at_what_was_seen_longest_ago()
     with pytest.raises(UnreachableError) as err:
         revisit_goals(costmap, base, staleness, semantic, config, view_radius=1.5, min_stale=0.2)
     assert err.value.reason == "nothing_stale"
+
+
+def test_after_a_target_went_the_places_unseen_since_are_goals_to_look_again_from() -> None:
+    # A room all known: the east half last seen at t = 20 s, the west half at t = 50 s; the target was last seen
+    # where it was at t = 40 s, and has gone since.
+    obstacle = np.zeros((60, 60), bool)
+    costmap = costmap_of(obstacle)
+    last_seen = np.full((60, 60), 50.0)
+    last_seen[:, 30:] = 20.0
+    last_seen[0, 0] = np.nan  # a cell never seen
+    stale = unseen_since(last_seen, since=40.0)
+    # The staleness map says which cells may have changed out of view since then
+    assert np.isnan(stale[0, 0])
+    assert (stale[1:, :30] == 0.0).all() and (stale[:, 30:] == 1.0).all()
+    # And the goals to look again from lie where those cells are in view, marked as known places (not frontiers)
+    semantic = np.full((60, 60), 0.1)
+    goals = revisit_goals(costmap, (1.0, 3.0), stale, semantic, NavigationConfig(), search=None)
+    assert goals and all(g.revisit and not g.approach for g in goals)
+    assert all(g.xy[1] > 3.0 - 1.5 for g in goals)
+    assert goals[0].score == pytest.approx(0.5 * 1.0 + 0.5 * 0.1, abs=0.01)  # nearly all it sees is stale
 
 
 def test_the_horizon_truncates_far_from_the_target_and_not_within_d_m() -> None:
