@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drivers.interfaces import Base, Clock, CollisionStop, DriverError, Pose2D, Slam, wrap_angle
+from drivers.robot.model import FOOTPRINT_M
 
 ClearanceFn = Callable[[float, float], float]
 """Metres from a map point (x, y) to the nearest known obstacle (inf when none is known)."""
@@ -227,6 +228,27 @@ class BaseMotion:
         back_wz = -wz * min(1.0, 2.0 * cfg.backoff_speed / max(abs(wz), 1e-6)) if abs(wz) > 1e-6 else 0.0
         self._backoff = (self.clock.now() + cfg.backoff_time, (-vx * scale, -vy * scale, back_wz))
         return MotionResult.RUNNING
+
+    def contact_point(self) -> tuple[float, float] | None:
+        """After a contact (not a stall), where the base's edge met something: the edge of the footprint in the
+        direction it was driving, just beyond (None when there is no contact or no direction to tell it by).
+        Marked as an obstacle (`PlanningMap.mark_contact`), it makes the replan go around what the map did not
+        show (a table's thin edge, a leg, a shelf's open side)."""
+        if self.contact_pose is None or self.blocked_reason.startswith("no progress"):
+            return None
+        pose = self.contact_pose  # where it touched, before backing off
+        pts = self.waypoints[self.index :]
+        if not len(pts):
+            return None
+        dx, dy = float(pts[0][0] - pose.x), float(pts[0][1] - pose.y)
+        norm = math.hypot(dx, dy)
+        if norm < 1e-6:
+            return None
+        dx, dy = dx / norm, dy / norm
+        # How far the rectangle reaches in that direction (its support function), then just beyond.
+        rel = math.atan2(dy, dx) - pose.theta
+        reach = abs(math.cos(rel)) * FOOTPRINT_M[0] / 2 + abs(math.sin(rel)) * FOOTPRINT_M[1] / 2 + 0.05
+        return pose.x + reach * dx, pose.y + reach * dy
 
     def _back_off(self) -> MotionResult:
         assert self._backoff is not None

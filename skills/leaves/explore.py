@@ -64,7 +64,7 @@ from skills.navigation.astar import PlannedPath, UnreachableError, plan_path, se
 from skills.navigation.costmap import Costmap
 from skills.navigation.frontier import FrontierGoal, explore_goals, revisit_goals, unreached_frontiers, unseen_since
 from skills.navigation.horizon import truncate_path
-from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap, padded
+from skills.navigation.planner import MAX_CONTACTS, PLAN_CELL_SIZE, PlanningMap, padded
 from skills.observe import FrameWatch
 from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases
 from skills.target import Target
@@ -172,14 +172,16 @@ class Explore(SkillLeaf):
         #: Goals that failed, newest last: a frontier near one is not chosen (kept across runs of the node).
         self.failed_goals: list[tuple[float, float]] = []
         #: Where this node looked around, newest last (kept across runs; see `_looked_at`).
-        self.looked_from: list[tuple[float, float]] = []
+        self.looked_from: list[tuple[float, float, float]] = []  # (x, y, robot time)
         self.sweep: Sweep | None = None
+        #: Where the base touched what the map did not show, kept across runs (`PlanningMap.contacts`).
+        self.contacts: list[tuple[float, float]] = []
 
     # ------------------------------------------------------------------ the hooks
     def on_start(self) -> Status:
         nav = self.navigation
         self.nav: NavigationConfig = nav
-        self.planner = PlanningMap(self.memory, nav)
+        self.planner = PlanningMap(self.memory, nav, contacts=self.contacts)
         self.motion = BaseMotion(
             self.robot.base, self.robot.slam, self.robot.clock, FollowConfig(cruise_speed=nav.cruise_speed)
         )
@@ -210,7 +212,7 @@ class Explore(SkillLeaf):
         if self.sweep is not None:
             if self.sweep.step():
                 pose = self.motion.pose()
-                self.looked_from.append((pose.x, pose.y))
+                self.looked_from.append((pose.x, pose.y, self.now()))
                 del self.looked_from[:-REMEMBERED_LOOKS]
                 return self._finish()
             where = f"at {self.GOAL} {self.goals_this_run}" if self.goals_this_run else "where the base stands"
@@ -319,14 +321,17 @@ class Explore(SkillLeaf):
         """(n,) bool: the goals within `LOOKED_RADIUS` of a place this node looked around from. A frontier that a
         full look from nearby left unknown cannot be seen from where the base can stand (the floor behind a
         table, the strip at a wall's foot that depth misses at a grazing angle): driving there again shows
-        nothing."""
+        nothing. A place unseen since a moved target went counts as looked at only by a look since then: what a
+        look there left stale is hidden from there (behind a wall: the share counts cells, not lines of sight)."""
         if not self.looked_from or not goals:
             return np.zeros(len(goals), bool)
         xy = np.array([goal.xy for goal in goals])
         looks = np.array(self.looked_from)
-        gaps = np.linalg.norm(xy[:, None, :] - looks[None, :, :], axis=2)
+        gaps = np.linalg.norm(xy[:, None, :] - looks[None, :, :2], axis=2) < LOOKED_RADIUS
         revisits = np.array([goal.revisit for goal in goals])
-        return np.asarray((gaps.min(axis=1) < LOOKED_RADIUS) & ~revisits)
+        since = -np.inf if self.lost_since is None else self.lost_since
+        recent = looks[:, 2] >= since
+        return np.asarray(np.where(revisits, (gaps & recent[None, :]).any(axis=1), gaps.any(axis=1)))
 
     def _approach_goal(self, costmap: Costmap) -> FrontierGoal | None:
         """With no frontier reachable but some on the map, the reachable cell nearest to one of the nearest of them
@@ -471,6 +476,10 @@ class Explore(SkillLeaf):
     def _blocked(self) -> Status:
         self.blocks += 1
         self.stats["blocked"] += 1
+        point = self.motion.contact_point()
+        if point is not None:  # the replan goes around it, in this run and the next
+            self.planner.mark_contact(*point)
+            del self.contacts[:-MAX_CONTACTS]
         self._remember_failure(self.goal.xy)
         if self.blocks >= MAX_BLOCKS:
             why = self.motion.blocked_reason

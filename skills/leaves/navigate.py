@@ -39,7 +39,6 @@ import numpy as np
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import Status
-from drivers.robot.model import FOOTPRINT_M
 from skills.base_motion import BaseMotion, FollowConfig, MotionResult
 from skills.camera_view import look_configuration, move_arm
 from skills.leaf import SkillLeaf, config_port, target_port
@@ -48,7 +47,7 @@ from skills.navigation.astar import UnreachableError
 from skills.navigation.costmap import Costmap
 from skills.navigation.docking import local_free, plan_docking
 from skills.navigation.horizon import path_length, truncate_path
-from skills.navigation.planner import PlanningMap
+from skills.navigation.planner import MAX_CONTACTS, PlanningMap
 from skills.observe import Sighting, SightingVote, box_fully_visible, expected_in_view, look_for, recent_image_ids
 from skills.target import Target
 
@@ -112,6 +111,8 @@ class Navigate(SkillLeaf):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
+        #: Where the base touched what the map did not show, kept across runs (`PlanningMap.contacts`).
+        self.contacts: list[tuple[float, float]] = []
         self.stats: dict[str, int] = {
             "plans": 0,
             "replans": 0,
@@ -129,7 +130,7 @@ class Navigate(SkillLeaf):
         self.target: Target = target
         self.query = str(self.read("query")) or target.query
         self.cfg = self.navigation
-        self.planning = PlanningMap(self.memory, self.cfg)
+        self.planning = PlanningMap(self.memory, self.cfg, contacts=self.contacts)
         self.motion = BaseMotion(
             self.robot.base, self.robot.slam, self.robot.clock, FollowConfig(cruise_speed=self.cfg.cruise_speed)
         )
@@ -245,13 +246,18 @@ class Navigate(SkillLeaf):
         chairs round a table can leave no cell within d_m) one within `DOCKING_MARGIN_M` less than the arrival
         distance, which the paper's criterion still accepts.
 
+        A docking point away from the places where the turn to face the target met furniture (`bad_docks`) wins
+        over a nearer radius.
+
         Raises:
-            UnreachableError: no docking point within the last of those (see `plan_docking`).
+            UnreachableError: no docking point within any of those (see `plan_docking`).
         """
         radius = self.cfg.object_radius + CORRIDOR_SLACK_M
         tight = dataclasses.replace(self.cfg, docking_distance=self.cfg.docking_distance - DOCKING_MARGIN_M)
         loose = dataclasses.replace(self.cfg, docking_distance=self.cfg.arrival_distance - DOCKING_MARGIN_M)
         tries = [tight, self.cfg] + ([loose] if loose.docking_distance > self.cfg.docking_distance else [])
+        first: np.ndarray | None = None
+        error: UnreachableError | None = None
         for cfg in tries:
             try:
                 plan = plan_docking(
@@ -265,31 +271,25 @@ class Navigate(SkillLeaf):
                     avoid=self.bad_docks,
                     avoid_radius=BAD_DOCK_RADIUS_M,
                 )
-            except UnreachableError:
-                if cfg is tries[-1]:
-                    raise
+            except UnreachableError as failed:
+                error = failed
                 continue
-            return plan.path.waypoints
-        raise AssertionError("unreachable: the loop returns or raises")
+            dock = (plan.pose.x, plan.pose.y)
+            if not any(math.dist(dock, bad) < BAD_DOCK_RADIUS_M for bad in self.bad_docks):
+                return plan.path.waypoints
+            # Every cell this near lies where a turn met furniture: a wider radius may hold another place.
+            first = plan.path.waypoints if first is None else first
+        if first is not None:
+            return first
+        assert error is not None
+        raise error
 
     def _mark_contact(self) -> None:
-        """After a contact, put an obstacle where the base's edge met it, so the replan goes around what the map
-        did not show (a table's thin edge, a leg): the edge of the footprint in the direction it was driving."""
-        if self.motion.blocked_reason.startswith("no progress"):
-            return  # a stall, not a contact
-        pose = self.motion.contact_pose or self.motion.pose()  # where it touched, before backing off
-        pts = self.motion.waypoints[self.motion.index :]
-        if not len(pts):
-            return
-        dx, dy = float(pts[0][0] - pose.x), float(pts[0][1] - pose.y)
-        norm = math.hypot(dx, dy)
-        if norm < 1e-6:
-            return
-        dx, dy = dx / norm, dy / norm
-        # How far the rectangle reaches in that direction (its support function), then just beyond.
-        rel = math.atan2(dy, dx) - pose.theta
-        reach = abs(math.cos(rel)) * FOOTPRINT_M[0] / 2 + abs(math.sin(rel)) * FOOTPRINT_M[1] / 2 + 0.05
-        self.planning.mark_contact(pose.x + reach * dx, pose.y + reach * dy)
+        """After a contact, an obstacle where the base's edge met it (`BaseMotion.contact_point`)."""
+        point = self.motion.contact_point()
+        if point is not None:
+            self.planning.mark_contact(*point)
+            del self.contacts[:-MAX_CONTACTS]
 
     def _replan(self, why: str) -> None:
         self.stats["replans"] += 1

@@ -127,6 +127,10 @@ def with_trail(
     )
 
 
+MAX_CONTACTS = 20
+"""Contact points a leaf keeps across its runs (the newest): furniture does not move, but the map frame drifts."""
+
+
 @dataclass
 class PlanningMap:
     """The planning grid of the memory, rebuilt when the memory changes.
@@ -234,4 +238,4 @@ class PlanningMap:
         return not bool(costmap.lethal[ij[inside, 0], ij[inside, 1]].any())
 
 
-__all__ = ["CAMERA_AHEAD_M", "PLAN_CELL_SIZE", "PlanningMap", "padded", "trail_points", "with_trail"]
+__all__ = ["CAMERA_AHEAD_M", "MAX_CONTACTS", "PLAN_CELL_SIZE", "PlanningMap", "padded", "trail_points", "with_trail"]
