@@ -15,9 +15,9 @@ is clear (`turn_clearance`); elsewhere it keeps its heading and finishes the tur
 end.
 
 A contact (`CollisionStop`), or no progress for `stall_time` seconds, ends the motion as BLOCKED so the leaf can
-replan. After a contact the base first backs off (Nav2's BackUp recovery): it reverses its last command, slowly,
-for `backoff_time`, so the replan starts from a pose that is not touching anything; `contact_pose` keeps where the
-contact was. A second contact while backing off ends the back-off at once.
+replan. After a contact the base first backs off (Nav2's BackUp recovery): it reverses the command that met it,
+slowly, for `backoff_time`, so the replan starts from a pose that is not touching anything; `contact_pose` keeps
+where the contact was. A second contact while backing off ends the back-off at once.
 """
 
 from __future__ import annotations
@@ -108,7 +108,6 @@ class BaseMotion:
         self.blocked_reason = ""
         self.contact_pose: Pose2D | None = None
         self._best_progress = (math.inf, 0.0)  # (distance to go, robot time it was reached)
-        self._last_command = (0.0, 0.0, 0.0)
         self._backoff: tuple[float, tuple[float, float, float]] | None = None  # (until, command)
 
     # ------------------------------------------------------------------ commands
@@ -162,7 +161,6 @@ class BaseMotion:
         """Stop at once (never raises)."""
         self.active = False
         self._backoff = None
-        self._last_command = (0.0, 0.0, 0.0)
         self.base.stop()
 
     # ------------------------------------------------------------------ one tick
@@ -207,19 +205,20 @@ class BaseMotion:
         try:
             self.base.set_velocity(vx, vy, wz)
         except CollisionStop as stop:
-            return self._contact(stop, pose)
+            return self._contact(stop, pose, (vx, vy, wz))
         except DriverError:
             self.stop()
             raise
-        self._last_command = (vx, vy, wz)
         return MotionResult.RUNNING
 
-    def _contact(self, stop: CollisionStop, pose: Pose2D) -> MotionResult:
-        """A contact: remember where, then back off along the reverse of the last command (or stop there)."""
+    def _contact(self, stop: CollisionStop, pose: Pose2D, command: tuple[float, float, float]) -> MotionResult:
+        """A contact: remember where, then back off along the reverse of the command that met it (or stop there).
+        That command, not the last one sent: a base already touching something when the motion starts has sent
+        none yet, and would never back off."""
         cfg = self.config
         self.blocked_reason = stop.reason
         self.contact_pose = pose
-        vx, vy, wz = self._last_command
+        vx, vy, wz = command
         speed = math.hypot(vx, vy)
         if cfg.backoff_time <= 0 or (speed < 1e-6 and abs(wz) < 1e-6):
             self.stop()

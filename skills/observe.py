@@ -151,20 +151,22 @@ class SightingVote:
     One verification is one draw: the verifier sometimes accepts a look-alike standing next to the target (and
     sometimes rejects the target), and a robot that looks at the same place for many frames would sooner or later
     take the look-alike for the target. So a target is *confirmed* only when at least `confirm` of the last
-    `window` frames verified it at one place (within `spread` m of their median), and *gone* only when at least
+    `window` frames verified it at one place (within `spread` m of one of them), and *gone* only when at least
     `gone` of them should have shown it well inside the image and at most one verified it.
 
     Args:
         window: frames the vote looks back on.
         confirm: verified frames needed to confirm.
         gone: expected-but-not-seen frames needed to call it gone.
-        spread: metres within which verified positions count as one object.
+        spread: metres within which verified positions count as one object: less than the 0.15 m between two
+            look-alikes side by side (the peppers on a counter), so that false accepts of each do not add up to one
+            confirmed target; near the target its sightings agree within a few centimetres.
     """
 
     window: int = 5
     confirm: int = 4
     gone: int = 3
-    spread: float = 0.2
+    spread: float = 0.1
     entries: list[tuple[Target | None, bool]] = field(default_factory=list)
 
     def add(self, found: Target | None, expected: bool) -> None:
@@ -176,14 +178,19 @@ class SightingVote:
         self.entries = []
 
     def confirmed(self) -> Target | None:
-        """The target at the median of the consistent verified sightings, or None when not (yet) confirmed."""
+        """The target at the mean of the largest group of verified sightings within `spread` of one of them, or
+        None when no group has `confirm` (a median of sightings that alternate between two look-alikes lies
+        between them, close to both: each sighting is a group's centre instead)."""
         found = [t for t, _ in self.entries if t is not None]
         if len(found) < self.confirm:
             return None
-        centre = np.median(np.array([t.position for t in found]), axis=0)
-        close = [t for t in found if float(np.linalg.norm(np.asarray(t.position[:2]) - centre[:2])) <= self.spread]
-        if len(close) < self.confirm:
+        xy = np.array([t.position[:2] for t in found])
+        near = np.linalg.norm(xy[:, None, :] - xy[None, :, :], axis=2) <= self.spread
+        sizes = near.sum(axis=1)
+        best = int(np.flatnonzero(sizes == sizes.max())[-1])  # among equals, the group of the newest sighting
+        if sizes[best] < self.confirm:
             return None
+        close = [found[k] for k in np.flatnonzero(near[best])]
         mean = np.mean(np.array([t.position for t in close]), axis=0)
         return close[-1].moved_to(mean)
 

@@ -55,6 +55,7 @@ from py_trees.ports import PortInformation
 
 from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
 from dream_bt.nodes.base import Status
+from drivers.interfaces import CollisionStop
 from skills.base_motion import BaseMotion, FollowConfig, MotionResult
 from skills.camera_view import look_configuration, move_arm
 from skills.config import NavigationConfig
@@ -210,7 +211,7 @@ class Explore(SkillLeaf):
         if self.watch is not None and (seen := self.watch.check()) is not None:
             return self._saw(seen)
         if self.sweep is not None:
-            if self.sweep.step():
+            if self._sweep_step():
                 pose = self.motion.pose()
                 self.looked_from.append((pose.x, pose.y, self.now()))
                 del self.looked_from[:-REMEMBERED_LOOKS]
@@ -503,6 +504,19 @@ class Explore(SkillLeaf):
         where = f"reached {self.GOAL} {self.goals_this_run}" if self.goals_this_run else "no map here yet"
         self.feedback(f"{where}; {self.sweep.describe()}")
         return Status.RUNNING
+
+    def _sweep_step(self) -> bool:
+        """One tick of the look; True once it is over. A turn that meets furniture ends the look where it is
+        (what it saw so far counts): failing the run would leave the base touching it, and every retry of the
+        tree would fail at once (S2, measured: 30 attempts in a few seconds)."""
+        assert self.sweep is not None
+        try:
+            return self.sweep.step()
+        except CollisionStop as stop:
+            self.stats["blocked"] += 1
+            self.robot.base.stop()
+            self.feedback(f"the look was cut short: {stop.reason}")
+            return True
 
     def _look_phases(self) -> list[SweepPhase]:
         """The look at a goal: over the sector that holds most of what is left to see around it (our addition to

@@ -10,14 +10,15 @@
       </Sequence>
     </Fallback>
 
-When Navigate finds the cached target stale (not where it was cached), the object was most likely put down
-nearby. Within `focus_radius` of the cached target the leaf turns the base to face it and tilts the wrist camera
-onto it, looks (a verified detection in the new images: `skills.observe.look_for`), and then sweeps a sector of
-`focus_sweep` degrees around it at the turn rate `look_speed`, looking again every second. The frames reach the
-memory beside the tree, so at the end it also re-localizes the query on the whole memory. A result counts when it
-lies within `focus_radius` of the cached target: the object was moved nearby. A memory result at the cached place
-itself, from an image older than the sweep, is refused when the new images showed that place without the object
-(the stale cache the tree is here to replace).
+When Navigate finds the cached target stale (not where it was cached), the object was most likely put down nearby.
+Within `focus_radius` of the cached target the leaf turns the base to face it and tilts the wrist camera onto it,
+looks (a verified detection in the new images: `skills.observe.look_for`), and then sweeps a sector of
+`focus_sweep` degrees around it at the turn rate `look_speed`, looking at every new frame (a detection counts once
+2 of the last 5 frames verified it at one place). The frames reach the memory beside the tree, so at the end it
+also re-localizes the query on the whole memory. A result counts when it lies within `focus_radius` of the cached
+target: the object was moved nearby. A memory result at the cached place itself, from an image older than the
+sweep, is refused when the new images showed that place without the object (the stale cache the tree is here to
+replace).
 
 Farther than `focus_radius` from the cached target the base does not drive (that is Navigate's job): the leaf only
 re-localizes in the memory, with the same acceptance.
@@ -37,12 +38,14 @@ from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
 from dream_bt.nodes.base import Status
 from skills.camera_view import look_configuration, robot_model
 from skills.leaf import SkillLeaf, config_port, query_port, target_port
-from skills.observe import look_for
+from skills.observe import SightingVote, look_for, recent_image_ids
 from skills.sweep import Sweep, sector_phases
 from skills.target import Target
 
-LOOK_EVERY_S = 1.0
-"""Seconds of robot time between looks at the newest images during the sweep."""
+VOTE_WINDOW = 5
+VOTE_CONFIRM = 2
+"""A detection near the cache counts once `VOTE_CONFIRM` of the last `VOTE_WINDOW` new frames verified it at one
+place (each new frame of the sweep is looked at)."""
 
 SETTLE_S = 0.6
 """After facing the target, wait this long so that SLAM's next frames (5 Hz) show it before looking."""
@@ -107,6 +110,8 @@ class Reacquire(SkillLeaf):
         self.sweep.start()
         self.faced_at: float | None = None
         self.next_look = math.inf
+        self.vote = SightingVote(window=VOTE_WINDOW, confirm=VOTE_CONFIRM, gone=VOTE_WINDOW + 1)
+        self.checked_image = -1
         self.feedback(f"facing the cached {self.cached} ({distance:.1f} m), camera at {pitch:.0f}°")
         return Status.RUNNING
 
@@ -117,10 +122,8 @@ class Reacquire(SkillLeaf):
             # The first phase (face the target, tilt the camera) is over: look once the frames show it.
             self.faced_at = now
             self.next_look = now + SETTLE_S
-        if now >= self.next_look:
-            if self._look(since=self.faced_at):
-                return Status.SUCCESS
-            self.next_look = now + LOOK_EVERY_S
+        if now >= self.next_look and self._look(since=self.faced_at):
+            return Status.SUCCESS
         if done:
             if self._look(since=self.faced_at):
                 return Status.SUCCESS
@@ -143,15 +146,22 @@ class Reacquire(SkillLeaf):
         return candidate.distance_xy(self.cached.xy) <= self.param("focus_radius")
 
     def _look(self, since: float | None) -> bool:
-        """Detect the query in the newest images; True (and `found`) when it is there, near the cached target."""
-        sighting = look_for(self.memory, self.localizer, self.query, self.cached, since=since, count=3)
+        """Detect the query in the newest image since the base faced the cache; True (and `found`) once `confirm`
+        of the last frames verified it at one place near the cached target (`SightingVote`: one verification is
+        one draw, and the other pepper beside the red one is accepted for it one time in six)."""
+        newest = recent_image_ids(self.memory, since=since, count=1)
+        if not newest or newest[0] == self.checked_image:
+            return False
+        self.checked_image = newest[0]
+        sighting = look_for(self.memory, self.localizer, self.query, self.cached, since=since, count=1)
         if sighting.found is None:
             self.saw_it_gone |= sighting.expected > 0
-            return False
-        if not self._nearby(sighting.found):
+        self.vote.add(sighting.found if sighting.found is not None and self._nearby(sighting.found) else None, False)
+        confirmed = self.vote.confirmed()
+        if confirmed is None:
             return False
         self.stats["in_view"] += 1
-        self._accept(sighting.found, "in view")
+        self._accept(confirmed, "in view")
         return True
 
     def _relocalize(self) -> Status:

@@ -33,6 +33,20 @@ def test_scattered_accepts_of_look_alikes_confirm_nothing() -> None:
     assert vote.confirmed() is None
 
 
+def test_accepts_that_alternate_between_two_look_alikes_side_by_side_confirm_neither() -> None:
+    # The green pepper 0.15 m from the yellow one, each taken for the red pepper now and then: the median of such
+    # sightings lies between the two, close to both, but no 4 of them lie at one pepper
+    vote = SightingVote()
+    for found in (at(3.65, 0.48), at(3.80, 0.48), at(3.65, 0.49), at(3.81, 0.48), at(3.66, 0.48)):
+        vote.add(found, expected=True)
+    assert vote.confirmed() is None
+    # while four sightings at the same pepper among the last five confirm that one (at their mean)
+    for found in (at(3.80, 0.48), at(3.80, 0.47), at(3.79, 0.48)):
+        vote.add(found, expected=True)
+    confirmed = vote.confirmed()
+    assert confirmed is not None and abs(confirmed.position[0] - 3.80) < 0.01
+
+
 def test_a_target_is_gone_when_frames_that_should_show_it_do_not() -> None:
     vote = SightingVote()
     vote.add(None, expected=False)  # out of view: says nothing
