@@ -63,9 +63,16 @@ from skills.leaf import SkillLeaf, config_port, query_port, watched_target_ports
 from skills.navigation.approach import approach_path
 from skills.navigation.astar import PlannedPath, UnreachableError, plan_path, search_from
 from skills.navigation.costmap import Costmap
-from skills.navigation.frontier import FrontierGoal, explore_goals, revisit_goals, unreached_frontiers, unseen_since
+from skills.navigation.frontier import (
+    FrontierGoal,
+    explore_goals,
+    look_points,
+    revisit_goals,
+    unreached_frontiers,
+    unseen_since,
+)
 from skills.navigation.horizon import truncate_path
-from skills.navigation.planner import MAX_CONTACTS, PLAN_CELL_SIZE, PlanningMap, padded
+from skills.navigation.planner import MAX_CONTACTS, PLAN_CELL_SIZE, PlanningMap, on_grid
 from skills.observe import FrameWatch
 from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases
 from skills.target import Target
@@ -114,28 +121,6 @@ is 270° or more): behind a base that just drove in there is usually nothing lef
 
 MAX_BLOCKS = 3
 """Contacts or stalls in one run before the leaf gives up as ``blocked``."""
-
-
-def on_grid(values: np.ndarray, origin: np.ndarray, costmap: Costmap) -> np.ndarray:
-    """A per-cell map of the memory's grid (corner `origin`) on the planning grid, which may be larger (grown
-    around the base); NaN (unobserved) outside the memory's grid.
-
-    Args:
-        values: (ni, nj) values on the memory's grid of the same cell size.
-        origin: the plane coordinates of that grid's cell [0, 0] corner.
-        costmap: the planning grid.
-    """
-    out = np.full(costmap.shape, np.nan)
-    cell = costmap.grids.cell_size
-    shift = np.rint((np.asarray(origin, np.float64) - np.asarray(costmap.grids.origin, np.float64)) / cell)
-    di, dj = int(shift[0]), int(shift[1])
-    ni, nj = values.shape
-    # The overlap of the two grids, in each grid's indices.
-    i0, j0 = max(0, di), max(0, dj)
-    i1, j1 = min(costmap.shape[0], di + ni), min(costmap.shape[1], dj + nj)
-    if i1 > i0 and j1 > j0:
-        out[i0:i1, j0:j1] = values[i0 - di : i1 - di, j0 - dj : j1 - dj]
-    return out
 
 
 class Explore(SkillLeaf):
@@ -531,22 +516,11 @@ class Explore(SkillLeaf):
         return sector_look_phases(self.nav, *sector)
 
     def _worth_seeing(self, base_xy: tuple[float, float]) -> np.ndarray:
-        """(k, 2) floor points within the look's range that a look should see: unknown cells, and for a target
-        known to have moved, cells unseen since it went."""
-        memory_grids = self.memory.grid_maps(PLAN_CELL_SIZE)
-        grids = padded(memory_grids, np.array([base_xy]), LOOK_RANGE_M)
-        cells = [np.argwhere(np.asarray(grids.unknown, bool))]
-        points = [grids.to_world(cells[0])[:, :2]] if len(cells[0]) else []
-        if self.lost_since is not None:
-            last = self.memory.last_seen_map(PLAN_CELL_SIZE)
-            stale = np.argwhere(~np.isnan(last) & (np.nan_to_num(last, nan=np.inf) < self.lost_since))
-            if len(stale):
-                points.append(memory_grids.to_world(stale)[:, :2])
-        if not points:
-            return np.zeros((0, 2))
-        xy = np.concatenate(points)
-        r = np.linalg.norm(xy - np.asarray(base_xy), axis=1)
-        return xy[(r >= self.nav.blind_radius) & (r <= LOOK_RANGE_M)]
+        """(k, 2) floor points within the look's range that a look should see (`look_points`)."""
+        grids = self.memory.grid_maps(PLAN_CELL_SIZE)
+        last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE) if self.lost_since is not None else None
+        ring = (self.nav.blind_radius, LOOK_RANGE_M)
+        return look_points(grids, base_xy, ring, last_seen=last_seen, since=self.lost_since)
 
     def _finish(self) -> Status:
         looked_for = (self.goal.beyond or self.goal.xy) if self.goals_this_run else None

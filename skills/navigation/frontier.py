@@ -28,9 +28,11 @@ import cv2
 import numpy as np
 from scipy.ndimage import label, maximum_filter
 
+from memory.maps2d import GridMaps
 from skills.config import NavigationConfig
 from skills.navigation.astar import UNREACHED, SearchTree, UnreachableError, search_from
 from skills.navigation.costmap import CARDINAL_COST, DIAGONAL_COST, Costmap
+from skills.navigation.planner import padded
 
 MIN_FRONTIER_RUN = 10
 """Frontier cells count in 8-connected runs of at least this many (0.5 m of frontier at 5 cm cells)."""
@@ -127,6 +129,39 @@ def unseen_since(last_seen: np.ndarray, since: float) -> np.ndarray:
         since: robot time (s), e.g. when a target that has since gone was last seen where it was.
     """
     return np.where(np.isnan(last_seen), np.nan, (np.nan_to_num(last_seen, nan=0.0) < since).astype(np.float64))
+
+
+def look_points(
+    grids: GridMaps,
+    base_xy: tuple[float, float],
+    ring: tuple[float, float],
+    last_seen: np.ndarray | None = None,
+    since: float | None = None,
+) -> np.ndarray:
+    """(k, 2) floor points from `ring[0]` to `ring[1]` metres around the base that a look there should see: the
+    unknown cells (the grid grown with unknown cells around the base, which may stand near its edge) and, with
+    `last_seen` and `since`, the cells last seen before `since` (a moved target may be there now).
+
+    Args:
+        grids: the memory's 2D maps.
+        base_xy: the base's (x, y).
+        ring: the inner radius (the floor hidden under the camera) and the look's range (m).
+        last_seen: per cell of `grids`, the latest time anything in it was seen (NaN: never).
+        since: robot time (s) before which a cell counts as unseen since.
+    """
+    near, far = ring
+    grown = padded(grids, np.array([base_xy]), far)
+    unknown = np.argwhere(np.asarray(grown.unknown, bool))
+    points = [grown.to_world(unknown)[:, :2]] if len(unknown) else []
+    if last_seen is not None and since is not None:
+        stale = np.argwhere(~np.isnan(last_seen) & (np.nan_to_num(last_seen, nan=np.inf) < since))
+        if len(stale):
+            points.append(grids.to_world(stale)[:, :2])
+    if not points:
+        return np.zeros((0, 2))
+    xy = np.concatenate(points)
+    r = np.linalg.norm(xy - np.asarray(base_xy, np.float64), axis=1)
+    return np.asarray(xy[(r >= near) & (r <= far)])
 
 
 def _check(costmap: Costmap, recency: np.ndarray, semantic: np.ndarray, weight: float) -> None:
@@ -336,6 +371,7 @@ __all__ = [
     "FrontierGoal",
     "explore_goals",
     "frontier_scores",
+    "look_points",
     "revisit_goals",
     "stale_fraction",
     "unreached_frontiers",

@@ -127,6 +127,28 @@ def with_trail(
     )
 
 
+def on_grid(values: np.ndarray, origin: np.ndarray, costmap: Costmap) -> np.ndarray:
+    """A per-cell map of the memory's grid (corner `origin`) on the planning grid, which may be larger (grown
+    around the base); NaN (unobserved) outside the memory's grid.
+
+    Args:
+        values: (ni, nj) values on the memory's grid of the same cell size.
+        origin: the plane coordinates of that grid's cell [0, 0] corner.
+        costmap: the planning grid.
+    """
+    out = np.full(costmap.shape, np.nan)
+    cell = costmap.grids.cell_size
+    shift = np.rint((np.asarray(origin, np.float64) - np.asarray(costmap.grids.origin, np.float64)) / cell)
+    di, dj = int(shift[0]), int(shift[1])
+    ni, nj = values.shape
+    # The overlap of the two grids, in each grid's indices.
+    i0, j0 = max(0, di), max(0, dj)
+    i1, j1 = min(costmap.shape[0], di + ni), min(costmap.shape[1], dj + nj)
+    if i1 > i0 and j1 > j0:
+        out[i0:i1, j0:j1] = values[i0 - di : i1 - di, j0 - dj : j1 - dj]
+    return out
+
+
 MAX_CONTACTS = 20
 """Contact points a leaf keeps across its runs (the newest): furniture does not move, but the map frame drifts."""
 
@@ -238,4 +260,13 @@ class PlanningMap:
         return not bool(costmap.lethal[ij[inside, 0], ij[inside, 1]].any())
 
 
-__all__ = ["CAMERA_AHEAD_M", "MAX_CONTACTS", "PLAN_CELL_SIZE", "PlanningMap", "padded", "trail_points", "with_trail"]
+__all__ = [
+    "CAMERA_AHEAD_M",
+    "MAX_CONTACTS",
+    "PLAN_CELL_SIZE",
+    "PlanningMap",
+    "on_grid",
+    "padded",
+    "trail_points",
+    "with_trail",
+]

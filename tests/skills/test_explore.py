@@ -20,8 +20,9 @@ from dream_bt.app.config import DreamConfig
 from dream_bt.testing.leaf import tick_leaf
 from dream_bt.testing.sim import sim_session, true_base_pose, true_position
 from skills.config import NavigationConfig
-from skills.leaves.explore import Explore, on_grid
+from skills.leaves.explore import Explore
 from skills.navigation.costmap import Costmap
+from skills.navigation.planner import on_grid
 from skills.session import SimSession
 
 pytestmark = pytest.mark.slow
