@@ -492,8 +492,8 @@ class Explore(SkillLeaf):
 
     def _sweep_step(self) -> bool:
         """One tick of the look; True once it is over. A turn that meets furniture ends the look where it is
-        (what it saw so far counts): failing the run would leave the base touching it, and every retry of the
-        tree would fail at once (S2, measured: 30 attempts in a few seconds)."""
+        (what it saw so far counts): failing the run leaves the base touching it, and the tree's next tries fail
+        against it in turn (S2 #2 of the benchmark ended so at 121 s, the last failure Explore's contact)."""
         assert self.sweep is not None
         try:
             return self.sweep.step()
