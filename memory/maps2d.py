@@ -214,21 +214,22 @@ class Maps2D:
             newest: take T* = min over the voxels instead: how long since *anything* in the cell was seen (a table
                 whose top was just seen is fresh though its legs were seen long ago), for revisiting known places.
         """
-        lay = self._layout(voxels, cell_size)
-        out = np.full(lay.grids.obstacle.size, np.nan)
-        if lay.starts.size:
-            times = voxels.times(lay.slots)
-            t_cell = np.maximum.reduceat(times, lay.starts) if newest else np.minimum.reduceat(times, lay.starts)
-            out[lay.cells] = _sigmoid(self.config.beta_t * ((now - t_cell) - self.config.mu_t))
-        return out.reshape(lay.grids.shape)
+        t_cell = self._cell_times(voxels, cell_size, newest)
+        return np.asarray(_sigmoid(self.config.beta_t * ((now - t_cell) - self.config.mu_t)))
 
     def last_seen(self, voxels: VoxelMap, cell_size: float | None = None) -> np.ndarray:
         """The latest time anything in each cell was seen (max over the cell's voxels of t); NaN where empty. A
         place seen before some moment and not since may have changed since (an object put there out of view)."""
+        return self._cell_times(voxels, cell_size, newest=True)
+
+    def _cell_times(self, voxels: VoxelMap, cell_size: float | None, newest: bool) -> np.ndarray:
+        """Per cell, the latest (`newest`) or earliest of its voxels' last-seen times; NaN where empty."""
         lay = self._layout(voxels, cell_size)
         out = np.full(lay.grids.obstacle.size, np.nan)
         if lay.starts.size:
-            out[lay.cells] = np.maximum.reduceat(voxels.times(lay.slots), lay.starts)
+            times = voxels.times(lay.slots)
+            reduce = np.maximum if newest else np.minimum
+            out[lay.cells] = reduce.reduceat(times, lay.starts)
         return out.reshape(lay.grids.shape)
 
     def semantic(self, voxels: VoxelMap, query: np.ndarray, cell_size: float | None = None) -> np.ndarray:

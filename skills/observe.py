@@ -33,21 +33,22 @@ class Sighting:
     expected: int
 
 
-def recent_image_ids(memory: Any, since: float | None = None, count: int = 3) -> list[int]:
+def recent_image_ids(memory: Any, since: float | None = None, count: int | None = 3, after_id: int = -1) -> list[int]:
     """The newest stored observations that still have their colour, newest first.
 
     Args:
         memory: the spatial memory.
         since: only images taken at or after this robot time.
-        count: at most this many.
+        count: at most this many (None: all).
+        after_id: only images with a larger id (stored after that one).
     """
     out: list[int] = []
     for obs in reversed(list(memory.observations)):
-        if since is not None and obs.timestamp < since:
+        if (since is not None and obs.timestamp < since) or int(obs.obs_id) <= after_id:
             break
         if obs.color_jpeg is not None:
             out.append(int(obs.obs_id))
-            if len(out) >= count:
+            if count is not None and len(out) >= count:
                 break
     return out
 
@@ -142,6 +143,33 @@ def look_for(
         point = np.asarray(cached.position, np.float64)
         expected = sum(expected_in_view(memory, i, point) for i in images)
     return Sighting(images, found, expected)
+
+
+@dataclass
+class NewFrameLooks:
+    """`look_for` once per new stored frame: a leaf that verifies a target as the frames arrive asks every tick, and
+    a frame it has looked at gives no second vote (`SightingVote`).
+
+    Args:
+        memory: the spatial memory.
+        localizer: the hybrid localizer.
+    """
+
+    memory: Any
+    localizer: Any
+    checked: int = -1
+    """The newest image looked at so far."""
+
+    def sighting(
+        self, query: str, cached: Target | None, *, since: float | None = None, count: int = 1
+    ) -> Sighting | None:
+        """What the newest frames since `since` say of `query` (`look_for`), or None when no frame came since the
+        last call."""
+        newest = recent_image_ids(self.memory, since=since, count=1)
+        if not newest or newest[0] == self.checked:
+            return None
+        self.checked = newest[0]
+        return look_for(self.memory, self.localizer, query, cached, since=since, count=count)
 
 
 @dataclass
@@ -248,16 +276,6 @@ class FrameWatch:
         self.last_id = newest[0] if newest else -1
         self.frames_checked = 0
 
-    def _new_image_ids(self) -> list[int]:
-        """The frames stored since the last call that still have their colour, oldest first."""
-        out: list[int] = []
-        for obs in reversed(list(self.memory.observations)):
-            if int(obs.obs_id) <= self.last_id:
-                break
-            if obs.color_jpeg is not None:
-                out.append(int(obs.obs_id))
-        return out[::-1]
-
     def _verified_in(self, image_id: int) -> Target | None:
         outcome = self.localizer.localize_in_images(
             self.query, [image_id], exclude=self.rejected, exclude_radius=self.rejected_radius
@@ -273,7 +291,7 @@ class FrameWatch:
 
     def check(self) -> Target | None:
         """The target once the frames stored so far confirm it (at the mean of the agreeing sightings), or None."""
-        for image_id in self._new_image_ids():
+        for image_id in reversed(recent_image_ids(self.memory, count=None, after_id=self.last_id)):
             self.last_id = image_id
             self.frames_checked += 1
             self.vote.add(self._verified_in(image_id), False)
@@ -285,6 +303,7 @@ class FrameWatch:
 
 __all__ = [
     "FrameWatch",
+    "NewFrameLooks",
     "Sighting",
     "SightingVote",
     "box_fully_visible",

@@ -61,7 +61,7 @@ from skills.camera_view import look_configuration, move_arm
 from skills.config import NavigationConfig
 from skills.leaf import SkillLeaf, config_port, query_port, watched_target_ports
 from skills.navigation.approach import approach_path
-from skills.navigation.astar import PlannedPath, UnreachableError, plan_path, search_from
+from skills.navigation.astar import PlannedPath, SearchTree, UnreachableError, plan_path, search_from
 from skills.navigation.costmap import Costmap
 from skills.navigation.frontier import (
     FrontierGoal,
@@ -72,7 +72,7 @@ from skills.navigation.frontier import (
     unseen_since,
 )
 from skills.navigation.horizon import truncate_path
-from skills.navigation.planner import MAX_CONTACTS, PLAN_CELL_SIZE, PlanningMap, on_grid
+from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap, on_grid
 from skills.observe import FrameWatch
 from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases
 from skills.target import Target
@@ -277,9 +277,11 @@ class Explore(SkillLeaf):
         pose = self.motion.pose()
         costmap = self.planner.costmap(pose)
         try:
-            goals = self._goals(costmap)
+            # One search from the base serves the goals, the revisit places and the approach goals.
+            search = search_from(costmap, (pose.x, pose.y))
+            goals = self._goals(costmap, search)
         except UnreachableError as error:
-            approach = self._approach_goal(costmap) if error.reason == self.NONE_LEFT else None
+            approach = self._approach_goal(costmap, search) if error.reason == self.NONE_LEFT else None
             if approach is not None:
                 return [approach]
             if error.reason == self.NONE_LEFT:
@@ -289,7 +291,7 @@ class Explore(SkillLeaf):
         fresh = [goal for goal in goals if not self._excluded(goal.xy)]
         open_goals = [goal for goal, near in zip(fresh, self._looked_at(fresh), strict=True) if not near]
         if not open_goals:
-            approach = self._approach_goal(costmap)
+            approach = self._approach_goal(costmap, search)
             if approach is not None:
                 return [approach]
             if not fresh:
@@ -319,13 +321,13 @@ class Explore(SkillLeaf):
         recent = looks[:, 2] >= since
         return np.asarray(np.where(revisits, (gaps & recent[None, :]).any(axis=1), gaps.any(axis=1)))
 
-    def _approach_goal(self, costmap: Costmap) -> FrontierGoal | None:
+    def _approach_goal(self, costmap: Costmap, search: SearchTree) -> FrontierGoal | None:
         """With no frontier reachable but some on the map, the reachable cell nearest to one of the nearest of them
         (`skills.navigation.approach.approach_path`), or None. A doorway that drift smeared shut on the map opens
         when the base comes near it (the local layer's fresh frames): our addition to the paper's exploration."""
         pose = self.motion.pose()
         base = np.array([pose.x, pose.y])
-        unreached = unreached_frontiers(costmap, (pose.x, pose.y))
+        unreached = unreached_frontiers(costmap, (pose.x, pose.y), search=search)
         tried: list[np.ndarray] = []
         for k in np.argsort(np.linalg.norm(unreached - base, axis=1)):
             xy = unreached[k]
@@ -350,7 +352,7 @@ class Explore(SkillLeaf):
         semantic = self.memory.semantic_map(self.query_feature, PLAN_CELL_SIZE)
         return on_grid(recency, grids.origin, costmap), on_grid(semantic, grids.origin, costmap)
 
-    def _goals(self, costmap: Costmap) -> list[FrontierGoal]:
+    def _goals(self, costmap: Costmap, search: SearchTree) -> list[FrontierGoal]:
         """The goal candidates, best first: frontier goals (Eq. explore_goals) and, for a target known to have
         moved, also the places unseen since it was last seen (`revisit_goals` on `unseen_since`, our addition),
         one ranking by value.
@@ -362,8 +364,7 @@ class Explore(SkillLeaf):
         base = (pose.x, pose.y)
         recency, semantic = self._value_maps(costmap)
         if self.lost_since is None:
-            return explore_goals(costmap, base, recency, semantic, self.nav, self.nav.score_radius)
-        search = search_from(costmap, base)
+            return explore_goals(costmap, base, recency, semantic, self.nav, self.nav.score_radius, search=search)
         try:
             goals = explore_goals(costmap, base, recency, semantic, self.nav, self.nav.score_radius, search=search)
         except UnreachableError as error:
@@ -465,7 +466,6 @@ class Explore(SkillLeaf):
         point = self.motion.contact_point()
         if point is not None:  # the replan goes around it, in this run and the next
             self.planner.mark_contact(*point)
-            del self.contacts[:-MAX_CONTACTS]
         self._remember_failure(self.goal.xy)
         if self.blocks >= MAX_BLOCKS:
             why = self.motion.blocked_reason

@@ -49,9 +49,13 @@ class LookAround(SkillLeaf):
     def on_start(self) -> Status:
         nav = self.navigation
         self.found: Target | None = None
-        query = str(self.read("query"))
-        rejected = self.rejected_places(query)
-        self.watch = FrameWatch(self.memory, self.localizer, query, rejected, nav.stale_distance) if query else None
+        self.query = str(self.read("query"))
+        self.rejected = self.rejected_places(self.query)
+        self.watch = (
+            FrameWatch(self.memory, self.localizer, self.query, self.rejected, nav.stale_distance)
+            if self.query
+            else None
+        )
         self.sweep = Sweep(self.robot, look_around_phases(nav, math.radians(float(self.read("sweep")))))
         self.sweep.start()
         self.feedback(self.sweep.describe())
@@ -70,12 +74,11 @@ class LookAround(SkillLeaf):
         return Status.RUNNING
 
     def _finish(self) -> Status:
-        query = str(self.read("query"))
-        if query:
-            rejected = self.rejected_places(query)
-            outcome = self.localizer.localize(query, exclude=rejected, exclude_radius=self.navigation.stale_distance)
+        if self.query:
+            radius = self.navigation.stale_distance
+            outcome = self.localizer.localize(self.query, exclude=self.rejected, exclude_radius=radius)
             if outcome.found:
-                self.found = Target.from_localization(outcome, self.now()).rejecting(*rejected)
+                self.found = Target.from_localization(outcome, self.now()).rejecting(*self.rejected)
                 self.feedback(f"looked around; found {self.found}")
                 return Status.SUCCESS
         self.feedback("looked around")

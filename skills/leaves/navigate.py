@@ -47,8 +47,8 @@ from skills.navigation.astar import UnreachableError
 from skills.navigation.costmap import Costmap
 from skills.navigation.docking import local_free, plan_docking
 from skills.navigation.horizon import path_length, truncate_path
-from skills.navigation.planner import MAX_CONTACTS, PlanningMap
-from skills.observe import Sighting, SightingVote, box_fully_visible, expected_in_view, look_for, recent_image_ids
+from skills.navigation.planner import PlanningMap
+from skills.observe import NewFrameLooks, Sighting, SightingVote, box_fully_visible, expected_in_view
 from skills.target import Target
 
 MAP_WAIT_S = 2.0
@@ -142,7 +142,7 @@ class Navigate(SkillLeaf):
         #: Docking places whose turn to face the target met furniture (not chosen again this run).
         self.bad_docks: list[tuple[float, float]] = []
         self.vote = SightingVote()
-        self.checked_image = -1
+        self.looks = NewFrameLooks(self.memory, self.localizer)
         self.next_path_check = self.now() + PATH_CHECK_PERIOD_S
         self._aim(self.cfg.drive_pitch)
         self.map_wait_until = self.now() + MAP_WAIT_S
@@ -289,7 +289,6 @@ class Navigate(SkillLeaf):
         point = self.motion.contact_point()
         if point is not None:
             self.planning.mark_contact(*point)
-            del self.contacts[:-MAX_CONTACTS]
 
     def _replan(self, why: str) -> None:
         self.stats["replans"] += 1
@@ -342,11 +341,7 @@ class Navigate(SkillLeaf):
     def _new_sighting(self, count: int, since: float | None = None) -> Sighting | None:
         """What the frames taken since the camera settled say, once per new frame (None: no new frame)."""
         since = self.settled_at if since is None else since
-        newest = recent_image_ids(self.memory, since=since, count=1)
-        if not newest or newest[0] == self.checked_image:
-            return None
-        self.checked_image = newest[0]
-        return look_for(self.memory, self.localizer, self.query, self.target, since=since, count=count)
+        return self.looks.sighting(self.query, self.target, since=since, count=count)
 
     def _accept(self, found: Target) -> float:
         """Take a verified detection as the target; fail ``stale`` when it is far from the cache.

@@ -38,7 +38,7 @@ from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
 from dream_bt.nodes.base import Status
 from skills.camera_view import look_configuration, robot_model
 from skills.leaf import SkillLeaf, config_port, query_port, target_port
-from skills.observe import SightingVote, look_for, recent_image_ids
+from skills.observe import NewFrameLooks, SightingVote
 from skills.sweep import Sweep, sector_phases
 from skills.target import Target
 
@@ -111,7 +111,7 @@ class Reacquire(SkillLeaf):
         self.faced_at: float | None = None
         self.next_look = math.inf
         self.vote = SightingVote(window=VOTE_WINDOW, confirm=VOTE_CONFIRM, gone=VOTE_WINDOW + 1)
-        self.checked_image = -1
+        self.looks = NewFrameLooks(self.memory, self.localizer)
         self.feedback(f"facing the cached {self.cached} ({distance:.1f} m), camera at {pitch:.0f}°")
         return Status.RUNNING
 
@@ -149,11 +149,9 @@ class Reacquire(SkillLeaf):
         """Detect the query in the newest image since the base faced the cache; True (and `found`) once `confirm`
         of the last frames verified it at one place near the cached target (`SightingVote`: one verification is
         one draw, and the other pepper beside the red one is accepted for it one time in six)."""
-        newest = recent_image_ids(self.memory, since=since, count=1)
-        if not newest or newest[0] == self.checked_image:
+        sighting = self.looks.sighting(self.query, self.cached, since=since)
+        if sighting is None:
             return False
-        self.checked_image = newest[0]
-        sighting = look_for(self.memory, self.localizer, self.query, self.cached, since=since, count=1)
         if sighting.found is None:
             self.saw_it_gone |= sighting.expected > 0
         self.vote.add(sighting.found if sighting.found is not None and self._nearby(sighting.found) else None, False)

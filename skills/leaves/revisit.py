@@ -29,12 +29,10 @@ import numpy as np
 
 from dream_bt.nodes.base import Status
 from skills.leaves.explore import Explore
+from skills.navigation.astar import SearchTree
 from skills.navigation.costmap import Costmap
 from skills.navigation.frontier import MIN_STALE, VIEW_RADIUS, FrontierGoal, revisit_goals
 from skills.sweep import SweepPhase, look_around_phases
-
-# The share of the observed cells within `VIEW_RADIUS` of a goal that must have gone unseen for long (`MIN_STALE`):
-# staleness σ(β_T (T − μ_T)) at least 0.5, T at least μ_T, 30 s with the default memory parameters.
 
 
 class Revisit(Explore):
@@ -51,7 +49,7 @@ class Revisit(Explore):
     def _looked_at(self, goals: list[FrontierGoal]) -> np.ndarray:
         return np.zeros(len(goals), bool)  # a stale place is worth a look again wherever the base looked before
 
-    def _approach_goal(self, costmap: Costmap) -> FrontierGoal | None:
+    def _approach_goal(self, costmap: Costmap, search: SearchTree) -> FrontierGoal | None:
         return None  # nothing unreached to head for: the stale places are all known cells
 
     def _look_phases(self) -> list[SweepPhase]:
@@ -62,14 +60,13 @@ class Revisit(Explore):
         # too, goes by how long ago each place was seen.
         return False
 
-    def _goals(self, costmap: Costmap) -> list[FrontierGoal]:
+    def _goals(self, costmap: Costmap, search: SearchTree) -> list[FrontierGoal]:
+        # Known places: Explore's `_goal_still_open` keeps one the goal until the base is there (`revisit`).
         pose = self.motion.pose()
         staleness, semantic = self._value_maps(costmap, newest=True)
-        return revisit_goals(costmap, (pose.x, pose.y), staleness, semantic, self.nav, VIEW_RADIUS, MIN_STALE)
-
-    def _goal_still_open(self) -> bool:
-        """A known place stays the goal until the base is there (unless it became an obstacle)."""
-        return self._goal_cell_free()
+        return revisit_goals(
+            costmap, (pose.x, pose.y), staleness, semantic, self.nav, VIEW_RADIUS, MIN_STALE, search=search
+        )
 
     def _finish(self) -> Status:
         self.feedback(f"looked around again at stale place {self.goals_this_run} (score {self.goal.score:.2f})")

@@ -42,7 +42,9 @@ VIEW_RADIUS = 1.5
 tops within about 1.5 m at the look's 15-40° camera pitch)."""
 
 MIN_STALE = 0.2
-"""The share of the observed cells within `VIEW_RADIUS` of a revisit goal that must be stale for it to count."""
+"""The share of the observed cells within `VIEW_RADIUS` of a revisit goal that must be stale for it to count (a
+staleness of 0.5 or more, `stale_fraction`: for V_T with `newest`, σ(β_T (T − μ_T)) ≥ 0.5, unseen for μ_T, 30 s
+with the default memory parameters)."""
 
 
 @dataclass(frozen=True)
@@ -112,8 +114,8 @@ def stale_fraction(costmap: Costmap, staleness: np.ndarray, radius: float, level
     observed = ~np.isnan(staleness)
     stale = observed & (np.nan_to_num(staleness, nan=0.0) >= level)
     disc = _disc(costmap, radius).astype(np.float32)
-    # OpenCV filters with a large kernel through the DFT: 20 ms on 240 x 280 with a 1.5 m disc, scipy's direct
-    # convolution 220 ms. The disc is symmetric, so correlation is convolution.
+    # OpenCV filters with a large kernel through the DFT: 15 ms on 240 x 280 with a 1.5 m disc, scipy's direct
+    # convolution 325 ms (measured here). The disc is symmetric, so correlation is convolution.
     seen = cv2.filter2D(observed.astype(np.float32), -1, disc, borderType=cv2.BORDER_CONSTANT)
     old = cv2.filter2D(stale.astype(np.float32), -1, disc, borderType=cv2.BORDER_CONSTANT)
     share = np.where(seen > 0.5, old / np.maximum(seen, 1.0), 0.0)
@@ -154,7 +156,7 @@ def look_points(
     unknown = np.argwhere(np.asarray(grown.unknown, bool))
     points = [grown.to_world(unknown)[:, :2]] if len(unknown) else []
     if last_seen is not None and since is not None:
-        stale = np.argwhere(~np.isnan(last_seen) & (np.nan_to_num(last_seen, nan=np.inf) < since))
+        stale = np.argwhere(np.nan_to_num(unseen_since(last_seen, since), nan=0.0) > 0.5)
         if len(stale):
             points.append(grids.to_world(stale)[:, :2])
     if not points:
@@ -247,17 +249,22 @@ def explore_goals(
 
 
 def unreached_frontiers(
-    costmap: Costmap, base_xy: tuple[float, float], min_cells: int = MIN_FRONTIER_RUN
+    costmap: Costmap,
+    base_xy: tuple[float, float],
+    min_cells: int = MIN_FRONTIER_RUN,
+    search: SearchTree | None = None,
 ) -> np.ndarray:
     """(k, 2): the world (x, y) of the frontier cells the base cannot reach on this grid (a doorway that drift
     closed on the map, a frontier seen across a room through furniture), in connected runs of at least
-    `min_cells` cells: the few cells that depth noise puts behind a wall are not worth heading for.
+    `min_cells` cells: the few cells that depth noise puts behind a wall are not worth heading for. `search` is
+    the search tree from the base on `costmap` when the caller has it (`search_from`).
 
     Raises:
         UnreachableError: the base's own reasons (outside the map, in an obstacle).
     """
     frontier = np.asarray(costmap.grids.frontier, bool)
-    costs = _frontier_costs(search_from(costmap, base_xy), frontier & ~costmap.lethal)
+    tree = search if search is not None else search_from(costmap, base_xy)
+    costs = _frontier_costs(tree, frontier & ~costmap.lethal)
     unreached = _runs_of(frontier & ~(costs < UNREACHED), min_cells)
     return costmap.world_of(np.argwhere(unreached)) if unreached.any() else np.zeros((0, 2))
 

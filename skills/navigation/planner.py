@@ -180,8 +180,10 @@ class PlanningMap:
             self.local = LocalLayer(self.memory, LocalLayerConfig(window_s=self.config.local_window))
 
     def mark_contact(self, x: float, y: float) -> None:
-        """Remember an obstacle the base touched at (x, y): an obstacle cell there from now on."""
+        """Remember an obstacle the base touched at (x, y): an obstacle cell there from now on (the newest
+        `MAX_CONTACTS`; a leaf that hands in its own list keeps them across its runs)."""
         self.contacts.append((float(x), float(y)))
+        del self.contacts[:-MAX_CONTACTS]
 
     def costmap(self, base: Pose2D | None = None) -> Costmap:
         """The planning grid now, with the trail of the base (and its pose `base`) free.
