@@ -19,6 +19,21 @@ import numpy as np
 from memory.config import MemoryConfig
 from memory.voxel_map import VoxelMap
 
+SUPPORT_LOW_M = 0.3
+"""A support cell's top is at least this high above the floor (m): above skirting, bins and floor clutter; a
+chair's seat (0.45 m) and the lowest table tops count."""
+
+SUPPORT_HIGH_M = 1.4
+"""A support cell's top is at most this high (m): what the wrist camera sees from above or level."""
+
+SUPPORT_GAP_M = 0.15
+"""A support cell holds no voxel from `SUPPORT_FLOOR_M` up to this far below its top (m): a table top and what
+stands on it are thinner than that; a wall or a cupboard's face seen from the side is not."""
+
+SUPPORT_FLOOR_M = 0.1
+"""Voxels below this height (m) are the floor seen under a table (with the depth noise of a far view), and do not
+count against a support cell; a wall seen only up to 0.3-0.4 m (the camera's view cut it off) has voxels above."""
+
 
 @dataclass(frozen=True)
 class GridMaps:
@@ -32,6 +47,11 @@ class GridMaps:
         floor_height: floor height along `up`.
         obstacle, navigable, frontier, unknown: (ni, nj) bool grids.
         max_height: (ni, nj) highest voxel above the floor per cell (NaN where empty).
+        support: (ni, nj) bool, obstacle cells that are the top of something objects rest on (a table, counter
+            or chair top): the highest voxel between `SUPPORT_LOW_M` and `SUPPORT_HIGH_M` above the floor, and
+            no voxel from `SUPPORT_FLOOR_M` to `SUPPORT_GAP_M` below that top (free space under a table, or
+            the inside of a counter that no camera sees: not a wall's or a cupboard's face). None where the maps
+            did not record it.
     """
 
     origin: np.ndarray
@@ -44,6 +64,7 @@ class GridMaps:
     frontier: np.ndarray
     unknown: np.ndarray
     max_height: np.ndarray
+    support: np.ndarray | None = None
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -174,7 +195,12 @@ class Maps2D:
         if starts.size:
             max_h[cells] = np.maximum.reduceat(heights[order], starts)
         occupied = ~np.isnan(max_h)
-        obstacle = occupied & (np.nan_to_num(max_h, nan=-np.inf) > self.config.ground_threshold)
+        top = np.nan_to_num(max_h, nan=-np.inf)
+        obstacle = occupied & (top > self.config.ground_threshold)
+        # Support: a top in the band with nothing between the floor and just under it (see GridMaps.support).
+        under = (heights > SUPPORT_FLOOR_M) & (heights < top[flat] - SUPPORT_GAP_M)
+        support = obstacle & (top >= SUPPORT_LOW_M) & (top <= SUPPORT_HIGH_M)
+        support &= np.bincount(flat[under], minlength=n_cells) == 0
         navigable = occupied & ~obstacle
         unknown = ~occupied
         nav2 = navigable.reshape(shape)
@@ -190,6 +216,7 @@ class Maps2D:
             frontier=frontier,
             unknown=unknown.reshape(shape),
             max_height=max_h.reshape(shape),
+            support=support.reshape(shape),
         )
         self._cache = _Layout(voxels.version, cs, slots[order], flat_sorted, starts, cells, grids)
         return self._cache
@@ -244,4 +271,13 @@ class Maps2D:
         return out.reshape(lay.grids.shape)
 
 
-__all__ = ["GridMaps", "Maps2D", "frontier_cells", "plane_axes"]
+__all__ = [
+    "SUPPORT_FLOOR_M",
+    "SUPPORT_GAP_M",
+    "SUPPORT_HIGH_M",
+    "SUPPORT_LOW_M",
+    "GridMaps",
+    "Maps2D",
+    "frontier_cells",
+    "plane_axes",
+]

@@ -19,6 +19,9 @@ from drivers.robot.model import LOOK_AHEAD, MOVEIT_VELOCITY_LIMIT, RobotModel
 WRIST_PITCH_JOINT = 4
 """Index of joint 5 (the wrist pitch) in the arm's joint arrays."""
 
+ARM_YAW_JOINT = 0
+"""Index of joint 1 (the arm's vertical base joint) in the arm's joint arrays."""
+
 
 @functools.lru_cache(maxsize=1)
 def robot_model() -> RobotModel:
@@ -32,16 +35,19 @@ def camera_pitch(q: np.ndarray) -> float:
     return float(math.degrees(math.asin(-float(np.clip(axis[2], -1.0, 1.0)))))
 
 
-def look_configuration(pitch_deg: float) -> np.ndarray:
-    """LOOK_AHEAD with the wrist pitched so that the camera looks `pitch_deg` below the horizon.
+def look_configuration(pitch_deg: float, yaw_deg: float = 0.0) -> np.ndarray:
+    """LOOK_AHEAD with the wrist pitched so that the camera looks `pitch_deg` below the horizon, and the arm
+    turned `yaw_deg` to the left of the base's heading (joint 1 is vertical: the camera turns with it one to one).
 
     Raises:
-        ValueError: the pitch is outside what joint 5 can give from LOOK_AHEAD (about -60° to 80°).
+        ValueError: the pitch is outside what joint 5 can give from LOOK_AHEAD (about -60° to 80°), or the yaw
+            outside joint 1's limits.
     """
     q = LOOK_AHEAD.copy()
     q[WRIST_PITCH_JOINT] += math.radians(pitch_deg - camera_pitch(LOOK_AHEAD))
+    q[ARM_YAW_JOINT] += math.radians(yaw_deg)
     if not robot_model().within_limits(q):
-        raise ValueError(f"camera pitch {pitch_deg}° is outside the wrist's joint limits")
+        raise ValueError(f"camera pitch {pitch_deg}° and yaw {yaw_deg}° are outside the arm's joint limits")
     return q
 
 
@@ -66,4 +72,4 @@ def move_arm(arm: Arm, goal: np.ndarray, speed: float = 0.5 * MOVEIT_VELOCITY_LI
     return duration
 
 
-__all__ = ["WRIST_PITCH_JOINT", "camera_pitch", "look_configuration", "move_arm", "robot_model"]
+__all__ = ["ARM_YAW_JOINT", "WRIST_PITCH_JOINT", "camera_pitch", "look_configuration", "move_arm", "robot_model"]

@@ -57,6 +57,7 @@ FAILURE_REASONS: Final = {
     "blocked": "the robot was stopped by an obstacle and could not go on",
     "no_frontier": "nothing is left to explore",
     "nothing_new": "the motion finished without seeing anything new",
+    "nothing_stale": "no place in reach has gone unseen long enough to be worth looking at again",
     "timeout": "the leaf ran out of its time budget",
     "device": "a device reported a fault",
 }

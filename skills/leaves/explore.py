@@ -28,10 +28,13 @@ leaf drives to the reachable cell nearest to the nearest of them and looks aroun
 fresh frames can open the doorway; a frontier still unknown after its look is not chosen again soon.
 
 For a target known to have moved (the `target` port holds one with rejected places: Navigate found it gone), the
-candidates are the frontier goals and also the known places unseen since the target was last seen where it was
-(`revisit_goals` on `unseen_since` of the memory's last-seen map: a human put it down out of view, somewhere the
-robot has not looked since), in one ranking by value (a place all of whose surroundings are unseen since scores as
-a frontier does); a run to such a place succeeds after its look, whatever it added to the map (our addition).
+candidates are the frontier goals and also the known places from which tops of things unseen since the target was
+last seen lie within view (`revisit_goals` on `unseen_since` of the memory's last-seen map, over the support cells
+of its 2D maps, `memory.maps2d.GridMaps.support`: a human put it down out of view, on a table the robot has not
+looked at since). Both kinds are ranked by what a look would show per second of getting there and looking
+(`skills.navigation.search`: a greedy coverage order; a frontier's unknown cells count at the known map's density
+of support cells), and a run to a known place succeeds after its look, at the table-top pitch only, whatever it
+added to the map (our addition).
 
 While it drives and looks, the leaf looks for the query in every frame the memory stores
 (`skills.observe.FrameWatch`, our addition): the first verified sighting ends the run with SUCCESS and writes it to
@@ -47,6 +50,7 @@ blocked) are remembered across runs of the node, so a retrying tree does not pic
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import ClassVar
 
@@ -67,12 +71,11 @@ from skills.navigation.frontier import (
     FrontierGoal,
     explore_goals,
     look_points,
-    revisit_goals,
     unreached_frontiers,
-    unseen_since,
 )
 from skills.navigation.horizon import truncate_path
 from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap, on_grid
+from skills.navigation.search import moved_target_goals, support_of
 from skills.observe import FrameWatch
 from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases
 from skills.target import Target
@@ -354,8 +357,7 @@ class Explore(SkillLeaf):
 
     def _goals(self, costmap: Costmap, search: SearchTree) -> list[FrontierGoal]:
         """The goal candidates, best first: frontier goals (Eq. explore_goals) and, for a target known to have
-        moved, also the places unseen since it was last seen (`revisit_goals` on `unseen_since`, our addition),
-        one ranking by value.
+        moved, the search's goals (`skills.navigation.search.moved_target_goals`, our addition).
 
         Raises:
             UnreachableError: none, or the base's own reasons.
@@ -365,25 +367,11 @@ class Explore(SkillLeaf):
         recency, semantic = self._value_maps(costmap)
         if self.lost_since is None:
             return explore_goals(costmap, base, recency, semantic, self.nav, self.nav.score_radius, search=search)
-        try:
-            goals = explore_goals(costmap, base, recency, semantic, self.nav, self.nav.score_radius, search=search)
-        except UnreachableError as error:
-            if error.reason != "no_frontier":
-                raise
-            goals = []
         grids = self.memory.grid_maps(PLAN_CELL_SIZE)
-        last_seen = on_grid(self.memory.last_seen_map(PLAN_CELL_SIZE), grids.origin, costmap)
-        try:
-            stale = revisit_goals(
-                costmap, base, unseen_since(last_seen, self.lost_since), semantic, self.nav, search=search
-            )
-        except UnreachableError:
-            stale = []
-        if not goals and not stale:
-            raise UnreachableError(
-                "no_frontier", "no frontier left, and every place in reach was seen since the target went"
-            )
-        return sorted([*goals, *stale], key=lambda goal: (-goal.value, goal.path_cost))
+        last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE)
+        return moved_target_goals(
+            costmap, base, grids, last_seen, recency, semantic, self.lost_since, self.nav, search=search
+        )
 
     def _choose_goal(self) -> None:
         """Head for the best frontier goal that A* reaches (a new goal of this run)."""
@@ -405,9 +393,16 @@ class Explore(SkillLeaf):
         self.fail(self.NONE_LEFT, f"none of the {min(len(goals), 10)} best {self.GOAL} goals has a path")
 
     def _still_unknown(self, xy: tuple[float, float]) -> bool:
-        costmap = self.planner.costmap(self.motion.pose())
-        cell = costmap.cell_of(xy)
-        return bool(costmap.in_bounds(cell) and costmap.grids.unknown[cell])
+        """Whether the memory has not seen the floor at `xy` (or anything there). The memory's own grid, not the
+        planning grid: that one opens the blind disc around the base, so a frontier goal would turn "known" as the
+        base came within `blind_radius` of it, and the run would drop it unlooked at (S2 #0 gave up so a metre
+        short of the door to the lab's other half, and searched the first half again for two minutes)."""
+        if not len(self.memory):
+            return True
+        grids = self.memory.grid_maps(PLAN_CELL_SIZE)
+        i, j = grids.to_cell(np.array([[xy[0], xy[1], grids.floor_height]]))[0]
+        inside = 0 <= i < grids.shape[0] and 0 <= j < grids.shape[1]
+        return bool(not inside or grids.unknown[i, j])
 
     def _lost_place(self) -> bool:
         """Whether this run's goal is a known place looked at again for a target known to have moved."""
@@ -509,18 +504,27 @@ class Explore(SkillLeaf):
         if not self.goals_this_run:
             return look_around_phases(self.nav)
         pose = self.motion.pose()
+        nav = self._known_place_look() if self._lost_place() else self.nav
         sector = covering_sector(self._worth_seeing((pose.x, pose.y)), (pose.x, pose.y), SECTOR_COVERAGE)
         if sector is None:
-            return look_around_phases(self.nav)
+            return look_around_phases(nav)
         self.stats["sector_looks"] += 1
-        return sector_look_phases(self.nav, *sector)
+        return sector_look_phases(nav, *sector)
+
+    def _known_place_look(self) -> NavigationConfig:
+        """The look's parameters at a known place (one looked at again): the table-top turn only. The floor turn
+        maps the floor near the base, which is mapped there already; the table-top turn sees the floor from
+        about 1.2 m out too."""
+        return dataclasses.replace(self.nav, floor_speed=0.0)
 
     def _worth_seeing(self, base_xy: tuple[float, float]) -> np.ndarray:
         """(k, 2) floor points within the look's range that a look should see (`look_points`)."""
         grids = self.memory.grid_maps(PLAN_CELL_SIZE)
-        last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE) if self.lost_since is not None else None
+        if self.lost_since is None:
+            return look_points(grids, base_xy, (self.nav.blind_radius, LOOK_RANGE_M))
+        last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE)
         ring = (self.nav.blind_radius, LOOK_RANGE_M)
-        return look_points(grids, base_xy, ring, last_seen=last_seen, since=self.lost_since)
+        return look_points(grids, base_xy, ring, last_seen=last_seen, since=self.lost_since, where=support_of(grids))
 
     def _finish(self) -> Status:
         looked_for = (self.goal.beyond or self.goal.xy) if self.goals_this_run else None

@@ -12,11 +12,13 @@ to `look_pitch` for the table tops and what lies beyond (`skills.sweep.Sweep`, w
 share). The frames reach the memory through perception, beside the tree. With a `query`, the leaf looks for it in
 every new frame (`skills.observe.FrameWatch`) and ends at the first that shows it, else localizes it at the end;
 it writes `target` when found and succeeds either way (it looked). A previous target in `target` lends its
-rejected places: a look-alike where the object was judged gone does not count.
+rejected places: a look-alike where the object was judged gone does not count; and with such a target (the base
+drove to where it was, so the floor here is mapped) the look is the table-top turn alone.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import ClassVar
 
@@ -56,6 +58,10 @@ class LookAround(SkillLeaf):
             if self.query
             else None
         )
+        if self.rejected:
+            # The target was judged gone from a place the base drove to: the floor here is mapped, and the look
+            # is for the tops of things (the table-top turn sees the floor from about 1.2 m out as well).
+            nav = dataclasses.replace(nav, floor_speed=0.0)
         self.sweep = Sweep(self.robot, look_around_phases(nav, math.radians(float(self.read("sweep")))))
         self.sweep.start()
         self.feedback(self.sweep.describe())

@@ -31,7 +31,6 @@ before it gives up. A target without a query (a literal ``x;y;z``) cannot be ver
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import ClassVar
 
@@ -45,9 +44,9 @@ from skills.leaf import SkillLeaf, config_port, target_port
 from skills.navigation.approach import ADJUSTMENTS, approach_path, base_stopped, pitch_towards
 from skills.navigation.astar import UnreachableError
 from skills.navigation.costmap import Costmap
-from skills.navigation.docking import local_free, plan_docking
+from skills.navigation.docking import docking_path, within_reach
 from skills.navigation.horizon import path_length, truncate_path
-from skills.navigation.planner import PlanningMap
+from skills.navigation.planner import PlanningMap, trail_points_of
 from skills.observe import NewFrameLooks, Sighting, SightingVote, box_fully_visible, expected_in_view
 from skills.target import Target
 
@@ -72,23 +71,19 @@ EDGE_FRACTION = 0.15
 LOOK_PATIENCE_S = 2.0
 """How long one look at the docking pose waits for a frame taken after the base stopped (robot s)."""
 
-CORRIDOR_SLACK_M = 0.1
-"""Added to `object_radius` in the docking corridor check: the localized centre is a few centimetres off, and the
-object's voxels smear by a cell or two, so the obstacle cells right around it are its own."""
-
-BAD_DOCK_RADIUS_M = 0.4
-"""Docking cells this close to a place where the turn to face the target met furniture come last: 0.2 m picked a
-cell beside the same table edge, whose turn met it again (S2, measured)."""
-
-DOCKING_MARGIN_M = 0.1
-"""A docking point this much nearer than d_m is preferred: the margin for a target localized a little off."""
+MAX_BAD_DOCKS = 6
+"""Docking places whose turn met furniture that the leaf keeps (the newest) for a target that stays put."""
 
 LOOK_HALF_ANGLE = math.radians(20.0)
 """A look whose turn was blocked still looks when the base faces the target within this angle (well inside the
 wrist camera's horizontal half field of view)."""
 
-TURN_CLEARANCE_M = 0.45
-"""A docking cell this far from obstacles lets the 0.74 x 0.50 m base turn in place (its circumscribed radius)."""
+SEEN_HERE_M = 0.3
+"""A target verified in a frame taken with the base this near (m) was in sight from where the base stands."""
+
+MAX_CAMERA_YAW_DEG = 90.0
+"""At the docking point, the arm turns the camera up to this far (deg) from the base's heading when the base's own
+turn towards the target met furniture."""
 
 
 class Navigate(SkillLeaf):
@@ -113,6 +108,9 @@ class Navigate(SkillLeaf):
         super().__init__(name)
         #: Where the base touched what the map did not show, kept across runs (`PlanningMap.contacts`).
         self.contacts: list[tuple[float, float]] = []
+        #: Docking places whose turn to face the target met furniture, and the target they were for.
+        self.bad_docks: list[tuple[float, float]] = []
+        self.bad_docks_for: tuple[float, float] | None = None
         self.stats: dict[str, int] = {
             "plans": 0,
             "replans": 0,
@@ -135,12 +133,17 @@ class Navigate(SkillLeaf):
             self.robot.base, self.robot.slam, self.robot.clock, FollowConfig(cruise_speed=self.cfg.cruise_speed)
         )
         self.pitch: float | None = None
+        self.yaw = 0.0
         self.settled_at = math.inf
         self.phase = "drive"
         self.cycle = 0
         self.blocked_in_row = 0
-        #: Docking places whose turn to face the target met furniture (not chosen again this run).
-        self.bad_docks: list[tuple[float, float]] = []
+        # Docking places whose turn to face the target met furniture: not chosen again while the target stays
+        # where it was (kept across runs, as the contacts are: a retry would dock there again).
+        if self.bad_docks_for is None or self.target.distance_xy(self.bad_docks_for) > self.cfg.stale_distance:
+            self.bad_docks = []
+        self.bad_docks_for = self.target.xy
+        self.redocks = 0
         self.vote = SightingVote()
         self.looks = NewFrameLooks(self.memory, self.localizer)
         self.next_path_check = self.now() + PATH_CHECK_PERIOD_S
@@ -193,7 +196,7 @@ class Navigate(SkillLeaf):
         costmap = self.planning.costmap(pose)
         docked = True
         try:
-            path = self._docking_path(costmap, base_xy)
+            path = docking_path(costmap, base_xy, self.target, self.cfg, self.bad_docks)
         except UnreachableError as error:
             # No docking cell on the map yet (the floor near the target unseen): drive nearer and re-sense.
             try:
@@ -222,15 +225,18 @@ class Navigate(SkillLeaf):
         self.cycle += 1
 
     def _in_reach_here(self, costmap: Costmap, base_xy: tuple[float, float]) -> bool:
-        """Whether the base already stands within the arrival distance of the target with a free line of sight,
-        so that looking from here can meet the paper's criterion although the map shows no docking cell (the
-        furniture's edge smeared by a cell or two of drift hides the ring within d_m)."""
-        if self.target.distance_xy(base_xy) > self.cfg.arrival_distance - DOCKING_MARGIN_M:
+        """Whether the base may verify from where it stands (`within_reach`)."""
+        return within_reach(costmap, base_xy, self.target, self.cfg, seen_here=self._seen_from(base_xy))
+
+    def _seen_from(self, base_xy: tuple[float, float]) -> bool:
+        """Whether the target's image was taken with the base within `SEEN_HERE_M` of `base_xy`."""
+        if self.target.image_id < 0:
             return False
-        cell = np.asarray([costmap.cell_of(base_xy)])
-        sight = self.target.position[2] - costmap.grids.floor_height
-        radius = self.cfg.object_radius + CORRIDOR_SLACK_M
-        return bool(local_free(costmap, cell, self.target.xy, radius, sight)[0])
+        try:
+            taken = trail_points_of([self.memory.get_image(self.target.image_id).pose])
+        except KeyError:
+            return False
+        return bool(len(taken) and math.dist(tuple(taken[0]), base_xy) <= SEEN_HERE_M)
 
     def _dock_here(self, why: str) -> None:
         """Verify from where the base stands (see `_in_reach_here`)."""
@@ -239,50 +245,6 @@ class Navigate(SkillLeaf):
         self.final = True
         self.rest_length = 0.0
         self._start_docking()
-
-    def _docking_path(self, costmap: Costmap, base_xy: tuple[float, float]) -> np.ndarray:
-        """The path to the docking point: one within `DOCKING_MARGIN_M` less than d_m first, so that a target
-        localized a little off still ends within the arrival distance, else one within d_m, else (our addition:
-        chairs round a table can leave no cell within d_m) one within `DOCKING_MARGIN_M` less than the arrival
-        distance, which the paper's criterion still accepts.
-
-        A docking point away from the places where the turn to face the target met furniture (`bad_docks`) wins
-        over a nearer radius.
-
-        Raises:
-            UnreachableError: no docking point within any of those (see `plan_docking`).
-        """
-        radius = self.cfg.object_radius + CORRIDOR_SLACK_M
-        tight = dataclasses.replace(self.cfg, docking_distance=self.cfg.docking_distance - DOCKING_MARGIN_M)
-        loose = dataclasses.replace(self.cfg, docking_distance=self.cfg.arrival_distance - DOCKING_MARGIN_M)
-        tries = [tight, self.cfg] + ([loose] if loose.docking_distance > self.cfg.docking_distance else [])
-        first: np.ndarray | None = None
-        error: UnreachableError | None = None
-        for cfg in tries:
-            try:
-                plan = plan_docking(
-                    costmap,
-                    base_xy,
-                    self.target.xy,
-                    cfg,
-                    radius,
-                    turn_clearance=TURN_CLEARANCE_M,
-                    sight_height=self.target.position[2] - costmap.grids.floor_height,
-                    avoid=self.bad_docks,
-                    avoid_radius=BAD_DOCK_RADIUS_M,
-                )
-            except UnreachableError as failed:
-                error = failed
-                continue
-            dock = (plan.pose.x, plan.pose.y)
-            if not any(math.dist(dock, bad) < BAD_DOCK_RADIUS_M for bad in self.bad_docks):
-                return plan.path.waypoints
-            # Every cell this near lies where a turn met furniture: a wider radius may hold another place.
-            first = plan.path.waypoints if first is None else first
-        if first is not None:
-            return first
-        assert error is not None
-        raise error
 
     def _mark_contact(self) -> None:
         """After a contact, an obstacle where the base's edge met it (`BaseMotion.contact_point`)."""
@@ -296,12 +258,14 @@ class Navigate(SkillLeaf):
         self._plan()
 
     # ------------------------------------------------------------------ the camera
-    def _aim(self, pitch: float, force: bool = False) -> None:
-        """Tilt the wrist camera to `pitch` (deg below the horizon), unless it is about there already."""
-        if not force and self.pitch is not None and abs(pitch - self.pitch) <= REAIM_DEG:
+    def _aim(self, pitch: float, force: bool = False, yaw: float = 0.0) -> None:
+        """Tilt the wrist camera to `pitch` (deg below the horizon) with the arm turned `yaw` (deg, left of the
+        base's heading), unless it is about there already."""
+        near = self.pitch is not None and abs(pitch - self.pitch) <= REAIM_DEG and abs(yaw - self.yaw) <= REAIM_DEG
+        if near and not force:
             return
-        self.settled_at = self.now() + move_arm(self.robot.arm, look_configuration(pitch))
-        self.pitch = pitch
+        self.settled_at = self.now() + move_arm(self.robot.arm, look_configuration(pitch, yaw))
+        self.pitch, self.yaw = pitch, yaw
 
     def _verify_on_the_way(self) -> None:
         """Focused verification within the focus radius: refine the target, or fail ``stale``."""
@@ -374,6 +338,9 @@ class Navigate(SkillLeaf):
         self.phase = "dock"
         self.look = 0
         self.dock_sightings = 0
+        self.dock_expected = 0  # frames at the docking point that should have shown the target
+        self.turn_blocked = False
+        self.camera_turn = False  # the looks turn the arm, not the base (`_turn_camera_instead`)
         self._next_look()
 
     def _next_look(self) -> None:
@@ -382,10 +349,28 @@ class Navigate(SkillLeaf):
         pose = self.motion.pose()
         base_xy = (float(pose.x), float(pose.y))
         tx, ty = self.target.xy
-        self.motion.turn(heading=math.atan2(ty - pose.y, tx - pose.x) + adjustment.yaw_offset)
-        self._aim(pitch_towards(base_xy, self.target) + adjustment.pitch_offset, force=True)
+        heading = math.atan2(ty - pose.y, tx - pose.x) + adjustment.yaw_offset
+        pitch = pitch_towards(base_xy, self.target) + adjustment.pitch_offset
+        if self.camera_turn:
+            yaw = math.degrees(math.remainder(heading - pose.theta, 2 * math.pi))
+            self._aim(pitch, force=True, yaw=max(-MAX_CAMERA_YAW_DEG, min(MAX_CAMERA_YAW_DEG, yaw)))
+        else:
+            self.motion.turn(heading=heading)
+            self._aim(pitch, force=True)
         self.still_since: float | None = None
         self.look_frames = 0
+
+    def _turn_camera_instead(self) -> bool:
+        """After the base's turn towards the target met furniture: turn the arm (joint 1) so that the camera faces
+        the target, when it can (within `MAX_CAMERA_YAW_DEG`), for this look and the next ones from here. The
+        paper's criterion asks for the target in the wrist camera's view, not for the base's heading (S1's counter
+        stopped every turn of the base 0.9 m from the blue mug on it)."""
+        if self.camera_turn or abs(math.degrees(self._facing_error())) > MAX_CAMERA_YAW_DEG:
+            return False
+        self.camera_turn = True
+        self._next_look()
+        self.feedback("at the docking point: the turn met furniture; turning the camera to the target instead")
+        return True
 
     def _dock_poll(self) -> Status:
         result = self.motion.step()
@@ -394,10 +379,16 @@ class Navigate(SkillLeaf):
             # The turn for this look met something (a corner swinging into furniture): look from the heading it
             # reached if the target is still in the camera's view, else try the next look.
             self.stats["blocked"] += 1
+            self.turn_blocked = True
+            self._mark_contact()
             if abs(self._facing_error()) > LOOK_HALF_ANGLE:
-                if len(self.bad_docks) < MAX_BLOCKED:
+                if self._turn_camera_instead():
+                    return Status.RUNNING
+                if self.redocks < MAX_BLOCKED:
                     # Every look from here turns the same way into the same furniture: dock elsewhere.
+                    self.redocks += 1
                     self.bad_docks.append(self._base_xy())
+                    del self.bad_docks[:-MAX_BAD_DOCKS]
                     self.phase = "drive"
                     self.final = False
                     self.vote.reset()
@@ -425,7 +416,9 @@ class Navigate(SkillLeaf):
             return Status.RUNNING
         self.look_frames += 1
         self.dock_sightings += sighting.found is not None
-        self.vote.add(sighting.found, self._expected(sighting) > 0)
+        expected = self._expected(sighting) > 0
+        self.dock_expected += expected
+        self.vote.add(sighting.found, expected)
         confirmed = self.vote.confirmed()
         if confirmed is None:
             if self.vote.is_gone():
@@ -455,10 +448,14 @@ class Navigate(SkillLeaf):
         self.look += 1
         if self.look >= len(ADJUSTMENTS):
             message = f"{self.target} never confirmed in full view from the docking point ({why})"
-            if not self.dock_sightings:
-                # Every look at it verified nothing: it is not there (or hidden from here): stale, so that the
-                # tree's recovery does not send the base back to the same place.
+            if not self.dock_sightings and self.dock_expected:
+                # Every look at it verified nothing, and frames should have shown it: it is not there (or hidden
+                # from here): stale, so that the tree's recovery does not send the base back to the same place.
                 self._gone(f"{message}: not seen in any look")
+            if self.turn_blocked and not self.dock_expected:
+                # The turns towards it met furniture and no frame had it in view: nothing says it went (judging it
+                # gone rejected the very place where S1's blue mug stood, and the search never came back).
+                self.fail("blocked", f"{message}: the camera never faced it")
             self.fail("not_found", message)
         self._next_look()
         self.feedback(f"at the docking point: {why}, look {self.look + 1}/{len(ADJUSTMENTS)}")

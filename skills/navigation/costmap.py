@@ -108,6 +108,7 @@ def build_costmap(
     base_cost: int = 10,
     margin_cost: int = 200,
     footprint: Footprint | None = None,
+    passable: np.ndarray | None = None,
 ) -> Costmap:
     """The planning grid of `grids` for a base of the given half width.
 
@@ -122,6 +123,9 @@ def build_costmap(
         margin_cost: the extra cost of a cell at the lethal edge of the margin (a step there costs ~20 free ones).
         footprint: the base's rectangle: cells where it fits at no heading are lethal too, and the costmap keeps
             which headings fit where (`skills.navigation.footprint`). None: a round base of radius `half_width`.
+        passable: (ni, nj) bool, cells the base's centre is known to have crossed (its trail): not lethal unless
+            they are obstacle cells themselves, at the margin's highest cost, so that a path leaves a pocket the
+            inflation of a smeared map closed the way the base came in, and takes the trail only when it must.
 
     Raises:
         ValueError: the grid's plane is not the world's x-y plane, or a parameter is out of range.
@@ -148,6 +152,8 @@ def build_costmap(
     if footprint is not None:
         headings_fit = fit_table(obstacle, grids.cell_size, footprint)
         lethal |= ~headings_fit.any(axis=0)
+    if passable is not None:
+        lethal &= ~(np.asarray(passable, bool) & ~obstacle)
     free = np.asarray(grids.navigable, bool) & ~lethal
     extra = np.rint(clearance_weight * np.exp(-(np.minimum(clearance, 1e6) - radius - margin) / clearance_decay))
     # In the margin the extra cost rises linearly from clearance_weight at its outer edge to that + margin_cost at

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -22,6 +22,7 @@ from skills.config import NavigationConfig
 from skills.navigation.astar import UNREACHED, PlannedPath, UnreachableError, search_from
 from skills.navigation.costmap import Costmap
 from skills.navigation.footprint import fits_headings
+from skills.target import Target
 
 
 @dataclass(frozen=True)
@@ -171,4 +172,101 @@ def plan_docking(
     return DockingPlan(pose, path, len(cells))
 
 
-__all__ = ["DockingPlan", "facing_fits", "local_free", "plan_docking"]
+CORRIDOR_SLACK_M = 0.1
+"""Added to `object_radius` in the docking corridor check: the localized centre is a few centimetres off, and the
+object's voxels smear by a cell or two, so the obstacle cells right around it are its own."""
+
+BAD_DOCK_RADIUS_M = 0.4
+"""Docking cells this close to a place where the turn to face the target met furniture come last: 0.2 m picked a
+cell beside the same table edge, whose turn met it again (S2, measured)."""
+
+DOCKING_MARGIN_M = 0.1
+"""A docking point this much nearer than d_m is preferred: the margin for a target localized a little off."""
+
+TURN_CLEARANCE_M = 0.45
+"""A docking cell this far from obstacles lets the 0.74 x 0.50 m base turn in place (its circumscribed radius)."""
+
+
+def docking_path(
+    costmap: Costmap,
+    base_xy: tuple[float, float],
+    target: Target,
+    config: NavigationConfig,
+    bad_docks: Sequence[tuple[float, float]] = (),
+) -> np.ndarray:
+    """The path to Navigate's docking point: one within `DOCKING_MARGIN_M` less than d_m first, so that a target
+    localized a little off still ends within the arrival distance, else one within d_m, else (our addition:
+    chairs round a table can leave no cell within d_m) one within `DOCKING_MARGIN_M` less than the arrival
+    distance, which the paper's criterion still accepts.
+
+    A docking point away from the places where the turn to face the target met furniture (`bad_docks`) wins
+    over a nearer radius.
+
+    Raises:
+        UnreachableError: no docking point within any of those (see `plan_docking`).
+    """
+    radius = config.object_radius + CORRIDOR_SLACK_M
+    tight = replace(config, docking_distance=config.docking_distance - DOCKING_MARGIN_M)
+    loose = replace(config, docking_distance=config.arrival_distance - DOCKING_MARGIN_M)
+    tries = [tight, config] + ([loose] if loose.docking_distance > config.docking_distance else [])
+    first: np.ndarray | None = None
+    error: UnreachableError | None = None
+    for cfg in tries:
+        try:
+            plan = plan_docking(
+                costmap,
+                base_xy,
+                target.xy,
+                cfg,
+                radius,
+                turn_clearance=TURN_CLEARANCE_M,
+                sight_height=target.position[2] - costmap.grids.floor_height,
+                avoid=bad_docks,
+                avoid_radius=BAD_DOCK_RADIUS_M,
+            )
+        except UnreachableError as failed:
+            error = failed
+            continue
+        dock = (plan.pose.x, plan.pose.y)
+        if not any(math.dist(dock, bad) < BAD_DOCK_RADIUS_M for bad in bad_docks):
+            return plan.path.waypoints
+        # Every cell this near lies where a turn met furniture: a wider radius may hold another place.
+        first = plan.path.waypoints if first is None else first
+    if first is not None:
+        return first
+    assert error is not None
+    raise error
+
+
+def within_reach(
+    costmap: Costmap, base_xy: tuple[float, float], target: Target, config: NavigationConfig, seen_here: bool
+) -> bool:
+    """Whether the base already stands within the arrival distance of the target (less `DOCKING_MARGIN_M`) with
+    a free line of sight, so that looking from there can meet the paper's criterion although the map shows no
+    docking cell (the furniture's edge smeared by a cell or two of drift hides the ring within d_m). The line of
+    sight is free on the map, or `seen_here`: the target was verified in a frame the camera took from about
+    there, and the detection itself shows the sight line (the map's smeared edge between them does not: S2 #0
+    of the benchmark gave up 0.9 m from the hamburger it had just verified).
+    """
+    if target.distance_xy(base_xy) > config.arrival_distance - DOCKING_MARGIN_M:
+        return False
+    if seen_here:
+        return True
+    cell = np.asarray([costmap.cell_of(base_xy)])
+    sight = target.position[2] - costmap.grids.floor_height
+    radius = config.object_radius + CORRIDOR_SLACK_M
+    return bool(local_free(costmap, cell, target.xy, radius, sight)[0])
+
+
+__all__ = [
+    "BAD_DOCK_RADIUS_M",
+    "CORRIDOR_SLACK_M",
+    "DOCKING_MARGIN_M",
+    "TURN_CLEARANCE_M",
+    "DockingPlan",
+    "docking_path",
+    "facing_fits",
+    "local_free",
+    "plan_docking",
+    "within_reach",
+]

@@ -109,17 +109,27 @@ def stale_fraction(costmap: Costmap, staleness: np.ndarray, radius: float, level
     Raises:
         ValueError: the map's shape differs from the grid's.
     """
+    return _share(*stale_counts(costmap, staleness, radius, level))
+
+
+def _share(seen: np.ndarray, old: np.ndarray) -> np.ndarray:
+    """old / seen where something is seen, 0 elsewhere."""
+    return np.clip(np.where(seen > 0.5, old / np.maximum(seen, 1.0), 0.0), 0.0, 1.0).astype(np.float64)
+
+
+def stale_counts(costmap: Costmap, staleness: np.ndarray, radius: float, level: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell, how many observed cells lie within `radius` of it, and how many of those are stale (`level`)."""
     if staleness.shape != costmap.shape:
         raise ValueError(f"the staleness map {staleness.shape} must have the grid's shape {costmap.shape}")
     observed = ~np.isnan(staleness)
     stale = observed & (np.nan_to_num(staleness, nan=0.0) >= level)
-    disc = _disc(costmap, radius).astype(np.float32)
+    disc = view_disc(costmap, radius).astype(np.float32)
     # OpenCV filters with a large kernel through the DFT: 15 ms on 240 x 280 with a 1.5 m disc, scipy's direct
-    # convolution 325 ms (measured here). The disc is symmetric, so correlation is convolution.
-    seen = cv2.filter2D(observed.astype(np.float32), -1, disc, borderType=cv2.BORDER_CONSTANT)
-    old = cv2.filter2D(stale.astype(np.float32), -1, disc, borderType=cv2.BORDER_CONSTANT)
-    share = np.where(seen > 0.5, old / np.maximum(seen, 1.0), 0.0)
-    return np.clip(share, 0.0, 1.0).astype(np.float64)
+    # convolution 325 ms (measured here). The disc is symmetric, so correlation is convolution. The DFT leaves
+    # rounding noise of about 1e-4 where the true count is 0: counts are rounded.
+    seen = np.rint(cv2.filter2D(observed.astype(np.float32), -1, disc, borderType=cv2.BORDER_CONSTANT))
+    old = np.rint(cv2.filter2D(stale.astype(np.float32), -1, disc, borderType=cv2.BORDER_CONSTANT))
+    return seen, old
 
 
 def unseen_since(last_seen: np.ndarray, since: float) -> np.ndarray:
@@ -139,6 +149,7 @@ def look_points(
     ring: tuple[float, float],
     last_seen: np.ndarray | None = None,
     since: float | None = None,
+    where: np.ndarray | None = None,
 ) -> np.ndarray:
     """(k, 2) floor points from `ring[0]` to `ring[1]` metres around the base that a look there should see: the
     unknown cells (the grid grown with unknown cells around the base, which may stand near its edge) and, with
@@ -150,13 +161,15 @@ def look_points(
         ring: the inner radius (the floor hidden under the camera) and the look's range (m).
         last_seen: per cell of `grids`, the latest time anything in it was seen (NaN: never).
         since: robot time (s) before which a cell counts as unseen since.
+        where: (ni, nj) bool on `grids`: only these cells count as unseen since (e.g. `GridMaps.support`).
     """
     near, far = ring
     grown = padded(grids, np.array([base_xy]), far)
     unknown = np.argwhere(np.asarray(grown.unknown, bool))
     points = [grown.to_world(unknown)[:, :2]] if len(unknown) else []
     if last_seen is not None and since is not None:
-        stale = np.argwhere(np.nan_to_num(unseen_since(last_seen, since), nan=0.0) > 0.5)
+        unseen = np.nan_to_num(unseen_since(last_seen, since), nan=0.0) > 0.5
+        stale = np.argwhere(unseen if where is None else unseen & where)
         if len(stale):
             points.append(grids.to_world(stale)[:, :2])
     if not points:
@@ -175,10 +188,10 @@ def _check(costmap: Costmap, recency: np.ndarray, semantic: np.ndarray, weight: 
 
 def _best_within(costmap: Costmap, values: np.ndarray, radius: float) -> np.ndarray:
     """The maximum of `values` over the disc of `radius` (m) around each cell."""
-    return np.asarray(maximum_filter(values, footprint=_disc(costmap, radius), mode="constant"))
+    return np.asarray(maximum_filter(values, footprint=view_disc(costmap, radius), mode="constant"))
 
 
-def _disc(costmap: Costmap, radius: float) -> np.ndarray:
+def view_disc(costmap: Costmap, radius: float) -> np.ndarray:
     """The cells within `radius` (m) of a cell, as a (2k + 1, 2k + 1) bool footprint."""
     k = int(np.ceil(radius / costmap.grids.cell_size))
     di, dj = np.mgrid[-k : k + 1, -k : k + 1]
@@ -332,6 +345,7 @@ def revisit_goals(
     view_radius: float = VIEW_RADIUS,
     min_stale: float = MIN_STALE,
     search: SearchTree | None = None,
+    min_stale_cells: int = 0,
 ) -> list[FrontierGoal]:
     """Places to look again from when no frontier is left (our addition to the paper's exploration): reachable
     free cells scored by w F + (1 - w) V_S, F the share of the observed cells within `view_radius` that have gone
@@ -351,6 +365,8 @@ def revisit_goals(
         view_radius: metres around a goal that a look from there sees well.
         min_stale: goals with a smaller stale share F are left out (looking again there would show little).
         search: the search tree from the base on `costmap` when the caller has it (`search_from`).
+        min_stale_cells: goals with fewer stale cells than this in view are left out too (a staleness map of a
+            few cells, such as the support cells of `memory.maps2d.GridMaps.support`, gives a speck a full share).
 
     Raises:
         UnreachableError: ("nothing_stale") no reachable cell has enough stale cells in view, or the base's own
@@ -358,13 +374,14 @@ def revisit_goals(
         ValueError: the score maps do not match the grid.
     """
     _check(costmap, staleness, semantic, config.recency_weight)
-    share = stale_fraction(costmap, staleness, view_radius)
+    seen, old = stale_counts(costmap, staleness, view_radius, 0.5)
+    share = _share(seen, old)
     best_semantic = _best_within(costmap, np.nan_to_num(semantic, nan=0.0), view_radius)
     scores = config.recency_weight * share + (1.0 - config.recency_weight) * best_semantic
     free = np.asarray(costmap.grids.navigable, bool) & ~costmap.lethal
     tree = search if search is not None else search_from(costmap, base_xy)
     costs = np.where(free, tree.distance.astype(np.int64), UNREACHED)
-    reached = (costs < UNREACHED) & (share >= min_stale)
+    reached = (costs < UNREACHED) & (share >= min_stale) & (old >= min_stale_cells)
     if not reached.any():
         raise UnreachableError(
             "nothing_stale", f"no reachable place sees {min_stale:.0%} of its surroundings unseen for long"
@@ -380,7 +397,9 @@ __all__ = [
     "frontier_scores",
     "look_points",
     "revisit_goals",
+    "stale_counts",
     "stale_fraction",
     "unreached_frontiers",
     "unseen_since",
+    "view_disc",
 ]

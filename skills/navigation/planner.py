@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+import cv2
 import numpy as np
 
 from drivers.interfaces import Pose2D
@@ -41,22 +42,52 @@ CAMERA_AHEAD_M = 0.3
 """How far ahead of the base's centre the wrist camera is in its viewing poses (0.21 to 0.34 m in the model)."""
 
 
+MAX_TRAIL_GAP_M = 0.5
+"""Consecutive trail points farther apart than this (m) are not joined into the trail's corridor: at 5 Hz and
+0.5 m/s the base moves 0.1 m between frames, and kept keyframes alone lie farther apart."""
+
 CONTACT_RADIUS_M = 0.1
 """Radius of the obstacle a contact leaves in the planning grid (the bumper's uncertainty about where it hit)."""
 
 
-def trail_points(memory: Any, base: Pose2D | None) -> np.ndarray:
-    """(n, 2) places the base has stood: now, and behind the camera of every stored observation."""
-    points = [] if base is None else [(base.x, base.y)]
-    for obs in memory.observations:
-        pose = np.asarray(obs.optimised_pose, np.float64)
+def trail_points_of(camera_poses: Any) -> np.ndarray:
+    """(n, 2) where the base stood when the camera had each of these (4, 4) poses: `CAMERA_AHEAD_M` behind the
+    camera along its optical axis on the floor plan (a camera looking straight down is left out)."""
+    points = []
+    for camera in camera_poses:
+        pose = np.asarray(camera, np.float64)
         forward = pose[:2, 2]  # the optical axis on the floor plan
         norm = float(np.hypot(*forward))
         if norm < 1e-6:
             continue
-        cam = pose[:2, 3]
-        points.append(tuple(cam - CAMERA_AHEAD_M * forward / norm))
+        points.append(tuple(pose[:2, 3] - CAMERA_AHEAD_M * forward / norm))
     return np.asarray(points, np.float64).reshape(-1, 2)
+
+
+def trail_points(memory: Any, base: Pose2D | None) -> np.ndarray:
+    """(n, 2) places the base has stood, oldest first: behind the camera of every stored observation (in the
+    order they were taken), then the base now."""
+    points = trail_points_of(obs.optimised_pose for obs in memory.observations)
+    if base is not None:
+        points = np.vstack([points, [[base.x, base.y]]])
+    return points
+
+
+def trail_corridor(grids: GridMaps, points: np.ndarray, max_gap: float = MAX_TRAIL_GAP_M) -> np.ndarray:
+    """(ni, nj) bool: the cells on the lines between consecutive trail points (`trail_points`, in time order) no
+    more than `max_gap` apart: where the base's centre went. Farther apart (a stretch whose frames were pruned,
+    a pose-graph jump), the way between is not known and is left out."""
+    mask = np.zeros(grids.shape, np.uint8)
+    pts = np.asarray(points, np.float64).reshape(-1, 2)
+    if len(pts) < 2:
+        return mask.astype(bool)
+    cells = grids.to_cell(np.column_stack([pts, np.full(len(pts), grids.floor_height)]))
+    breaks = np.flatnonzero(np.linalg.norm(np.diff(pts, axis=0), axis=1) > max_gap) + 1
+    # OpenCV draws in (x, y) = (column, row) = (j, i); polylines clips what falls outside the grid.
+    runs = [run[:, ::-1].astype(np.int32).reshape(-1, 1, 2) for run in np.split(cells, breaks) if len(run) >= 2]
+    if runs:
+        cv2.polylines(mask, runs, isClosed=False, color=1, thickness=1)
+    return mask.astype(bool)
 
 
 def _near(grids: GridMaps, centres: np.ndarray, radius: float) -> np.ndarray:
@@ -98,6 +129,7 @@ def padded(grids: GridMaps, points: np.ndarray, margin: float) -> GridMaps:
         frontier=np.pad(grids.frontier, pad, constant_values=False),
         unknown=np.pad(grids.unknown, pad, constant_values=True),
         max_height=np.pad(grids.max_height, pad, constant_values=np.nan),
+        support=None if grids.support is None else np.pad(grids.support, pad, constant_values=False),
     )
 
 
@@ -207,10 +239,20 @@ class PlanningMap:
             self.config.blind_radius,
             base,
         )
+        # The base's centre went along its trail, so a smeared map's inflation there is wrong (a pocket it drove
+        # into would trap it: S2 #0 ended with the base between a table and the wall and no path out).
+        corridor = trail_corridor(grids, trail)
+        grids = replace(
+            grids,
+            navigable=grids.navigable | (corridor & grids.unknown),
+            unknown=grids.unknown & ~corridor,
+            frontier=grids.frontier & ~corridor,
+        )
         if self.contacts:
             xyz = np.column_stack([np.asarray(self.contacts), np.full(len(self.contacts), grids.floor_height)])
             touched = _near(grids, grids.to_cell(xyz), CONTACT_RADIUS_M)
             grids = replace(grids, obstacle=grids.obstacle | touched, navigable=grids.navigable & ~touched)
+            corridor &= ~touched
         cfg = self.config
         costmap = build_costmap(
             grids,
@@ -219,6 +261,7 @@ class PlanningMap:
             clearance_weight=cfg.clearance_weight,
             clearance_decay=cfg.clearance_decay,
             footprint=Footprint(padding=cfg.footprint_padding),
+            passable=corridor,
         )
         self._cached = (key, costmap)
         return costmap
@@ -265,10 +308,13 @@ class PlanningMap:
 __all__ = [
     "CAMERA_AHEAD_M",
     "MAX_CONTACTS",
+    "MAX_TRAIL_GAP_M",
     "PLAN_CELL_SIZE",
     "PlanningMap",
     "on_grid",
     "padded",
+    "trail_corridor",
     "trail_points",
+    "trail_points_of",
     "with_trail",
 ]

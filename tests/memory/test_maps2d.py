@@ -110,3 +110,29 @@ def test_floor_height_is_estimated_when_not_given() -> None:
     est = SpatialMemory(MemoryConfig(feature_dim=32, depth_stride=1))
     est.voxels = mem.voxels
     assert est.grid_maps().floor_height == pytest.approx(-0.025, abs=0.03)
+
+
+def test_support_cells_are_the_tops_of_tables_and_counters_not_their_faces() -> None:
+    # Given a table top (a slab 0.75 m up, the floor seen under its near edge) and a counter (a solid 0.9 m box: its
+    # top, and its face towards the camera), seen from above and to one side
+    table = Box((0.0, -0.8, 0.72), (0.6, 0.6, 0.03), (120, 80, 40))
+    counter = Box((0.0, 0.2, 0.0), (0.6, 0.6, 0.9), (200, 200, 200))
+    enc = RandomColourProjection(dim=32, patch=8, seed=1)
+    mem = SpatialMemory(MemoryConfig(feature_dim=32, depth_stride=1, floor_height=0.0, map_cell_size=0.1))
+    k = np.array([[80.0, 0, 40], [0, 80.0, 30], [0, 0, 1]])
+    pose = look_at(np.array([-1.5, 0.0, 1.5]), np.array([0.3, 0.0, 0.0]))
+    rgb, depth = RoomRenderer([FLOOR, table, counter]).render(k, pose, (60, 80))
+    mem.add_frame(rgb, depth, k, pose, 0.0, enc.encode_image(rgb), True)
+    g = mem.grid_maps()
+    assert g.support is not None
+
+    def support_at(x: float, y: float) -> bool:
+        i, j = g.to_cell(np.array([[x, y, 0.0]]))[0]
+        return bool(g.support[i, j])
+
+    # Then the table's and the counter's tops are support, where objects rest
+    assert support_at(0.35, -0.45) and support_at(0.15, 0.55)
+    # and the counter's face (voxels from the floor up to its top) and the open floor are not
+    assert g.obstacle[tuple(g.to_cell(np.array([[0.05, 0.55, 0.0]]))[0])] and not support_at(0.05, 0.55)
+    assert not support_at(-0.5, 0.0)
+    assert not np.any(g.support & ~g.obstacle)

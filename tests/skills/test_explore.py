@@ -19,6 +19,7 @@ import pytest
 from dream_bt.app.config import DreamConfig
 from dream_bt.testing.leaf import tick_leaf
 from dream_bt.testing.sim import sim_session, true_base_pose, true_position
+from memory.maps2d import GridMaps
 from skills.config import NavigationConfig
 from skills.leaves.explore import Explore
 from skills.navigation.costmap import Costmap
@@ -152,3 +153,31 @@ def test_the_value_maps_are_placed_on_the_larger_planning_grid() -> None:
     assert placed.shape == (5, 6)
     assert np.array_equal(placed[2:4, 1:4], values)
     assert int(np.isnan(placed).sum()) == 30 - 6
+
+
+def test_a_frontier_goal_stays_open_while_the_memory_has_not_seen_it_though_the_base_is_near() -> None:
+    # Given a memory whose grid knows a strip of floor and nothing beyond it (a door's far side), and a planning
+    # grid that, as the base comes within blind_radius, calls the unknown cells around the base free
+    grids = GridMaps.from_obstacles(
+        np.zeros((20, 20), bool), 0.05, unknown=np.arange(20)[None, :].repeat(20, axis=0) >= 10
+    )
+    leaf = Explore("explore")
+    leaf.resources = {"memory": _GridMemory(grids)}
+    # Then a goal the memory has not seen is still unknown (the run drives there and looks), one it saw is not,
+    # and one beyond its grid is unknown too
+    assert leaf._still_unknown((0.5, 0.8))
+    assert not leaf._still_unknown((0.5, 0.2))
+    assert leaf._still_unknown((0.5, 3.0))
+
+
+class _GridMemory:
+    """A stand-in memory with some observations and these 2D maps."""
+
+    def __init__(self, grids: GridMaps) -> None:
+        self.grids = grids
+
+    def __len__(self) -> int:
+        return 5
+
+    def grid_maps(self, cell_size: float) -> GridMaps:
+        return self.grids

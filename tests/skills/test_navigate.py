@@ -20,6 +20,7 @@ from dream_bt.testing.sim import sim_session, true_base_pose, true_position
 from drivers.sim.geometry import Rect, pose_xyz_yaw
 from memory.maps2d import GridMaps
 from skills.config import NavigationConfig
+from skills.leaves.navigate import Navigate
 from skills.navigation.approach import approach_path, pitch_towards
 from skills.navigation.astar import UnreachableError
 from skills.navigation.costmap import build_costmap
@@ -248,3 +249,42 @@ def test_the_grid_grows_to_hold_the_base_that_stands_outside_what_the_camera_saw
     assert np.allclose(
         grown.to_world(grown.to_cell(np.array([[0.32, 0.33, 0.0]])))[0], grids.to_world(np.array([[6, 6]]))[0]
     )
+
+
+class _OneImageMemory:
+    """A memory holding one image, taken by a camera at `camera_xy` looking along +x."""
+
+    def __init__(self, camera_xy: tuple[float, float]) -> None:
+        pose = np.eye(4)
+        pose[:3, :3] = [[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]  # optical axis (z) along +x
+        pose[:2, 3] = camera_xy
+        self.pose = pose
+
+    def get_image(self, image_id: int) -> object:
+        if image_id != 7:
+            raise KeyError(image_id)
+        return type("Image", (), {"pose": self.pose})()
+
+
+def test_within_reach_the_base_verifies_from_where_it_saw_the_target_though_the_map_shows_no_sight_line() -> None:
+    # A counter's smeared edge (a wall of cells between the base and the cup) hides the sight line on the map.
+    # The camera verified the cup from where the base stands: the detection shows the sight line, so Navigate
+    # may check the paper's criterion from here. From 0.5 m away, or with no such frame, the map decides.
+    grids = _open_grid(wall_j=None)
+    obstacle = np.asarray(grids.obstacle).copy()
+    obstacle[29, 10:30] = True  # x = 1.45 m, across the line from the base at x = 1.0 to the cup at x = 1.85
+    walled = GridMaps.from_obstacles(obstacle, 0.05, obstacle_height=1.0)  # above the cup: it hides it
+    costmap = build_costmap(walled, half_width=0.25, footprint_margin=0.05)
+    leaf = Navigate("navigate")
+    leaf.cfg = NavigationConfig()
+    base = (1.0, 1.0)
+    leaf.target = Target("cup", (1.85, 1.0, 0.8), image_id=7)
+    leaf.resources = {"memory": _OneImageMemory((1.3, 1.0))}  # the camera 0.3 m ahead of the base
+    assert leaf._in_reach_here(costmap, base)
+    leaf.resources = {"memory": _OneImageMemory((1.8, 1.0))}  # taken with the base 0.5 m from here
+    assert not leaf._in_reach_here(costmap, base)
+    leaf.target = Target("cup", (1.85, 1.0, 0.8), image_id=8)  # the image is no longer stored
+    assert not leaf._in_reach_here(costmap, base)
+    leaf.target = Target("cup", (2.05, 1.0, 0.8), image_id=7)  # seen from here, but beyond reach
+    leaf.resources = {"memory": _OneImageMemory((1.3, 1.0))}
+    assert not leaf._in_reach_here(costmap, base)

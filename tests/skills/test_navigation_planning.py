@@ -27,7 +27,9 @@ from skills.navigation import (
 )
 from skills.navigation.costmap import Costmap
 from skills.navigation.docking import local_free
-from skills.navigation.frontier import unreached_frontiers, unseen_since
+from skills.navigation.frontier import FrontierGoal, unreached_frontiers, unseen_since
+from skills.navigation.planner import trail_corridor
+from skills.navigation.search import ranked_by_gain
 
 CELL = 0.1
 HALF_WIDTH = 0.25  # the Ranger Mini's 0.50 m width; with the 0.05 m margin r = 0.30 m
@@ -114,6 +116,35 @@ def test_a_corridor_narrower_than_the_base_is_unreachable_and_says_why() -> None
     with pytest.raises(UnreachableError) as err:
         plan_path(costmap, (9.0, 2.0), (0.5, 0.5))
     assert err.value.reason == "start_outside_map"
+
+
+def test_the_trail_the_base_drove_in_by_stays_open_where_a_smeared_map_closed_it() -> None:
+    # The same 0.4 m gap, but the base's own trail runs through it (it drove in that way: the gap on the map is
+    # narrower than the one it passed, smeared by drift). Its cells are passable at the margin's highest cost, so
+    # the way out exists and is taken only because it must be.
+    obstacle = np.zeros((40, 40), bool)
+    obstacle[20, :] = True
+    obstacle[20, 18:22] = False
+    trail = np.array([[0.5, 2.0], [1.0, 2.0], [1.5, 2.0], [2.0, 2.0], [2.5, 2.0], [3.0, 2.0]])
+    grids = make_grids(obstacle)
+    corridor = trail_corridor(grids, trail)
+    assert corridor[5:31, 20].all() and corridor.sum() == 26  # one line of cells from the first point to the last
+    costmap = build_costmap(grids, half_width=HALF_WIDTH, footprint_margin=0.05, passable=corridor)
+    path = plan_path(costmap, (3.5, 2.0), (0.5, 2.0))
+    crossing = [tuple(c) for c in path.cells if c[0] == 20]
+    assert crossing and all(corridor[c] for c in crossing)
+    assert costmap.cost[20, 20] > costmap.cost[5, 5]  # the dearest free cost: the trail is a last resort
+
+    # Points farther apart than MAX_TRAIL_GAP_M are not joined (the way between them is not known), and the
+    # trail never opens an obstacle cell.
+    far = trail_corridor(grids, np.array([[0.5, 2.0], [3.0, 2.0]]))
+    assert not far.any()
+    walled = obstacle.copy()
+    walled[20, 20] = True
+    costmap = build_costmap(
+        make_grids(walled), half_width=HALF_WIDTH, footprint_margin=0.05, passable=trail_corridor(grids, trail)
+    )
+    assert costmap.lethal[20, 20]
 
 
 def test_a_start_inside_the_inflation_escapes_to_the_nearest_free_cell_first() -> None:
@@ -361,3 +392,27 @@ def test_astar_corner_to_corner_on_a_240_by_280_grid_is_fast() -> None:
     print(f"A* 240x280 corner to corner: median {median * 1e3:.1f} ms over 10 runs, {len(path.cells)} cells")
     assert path_length(path.waypoints) > 5 * 20.0  # it did zig-zag
     assert median < 0.2
+
+
+def test_a_search_ranks_goals_by_what_a_look_would_show_per_second_of_getting_there() -> None:
+    # A known 6 x 6 m room at 0.1 m, except an unknown strip along its east side. Two table tops are worth seeing
+    # (their staleness 1: unseen since the target went): a corner of one near the base (4 cells) and a whole one
+    # across the room (48 cells). Three goals: a revisit place by each, and a frontier by the unknown strip.
+    unknown = np.zeros((60, 60), bool)
+    unknown[55:, :] = True
+    costmap = costmap_of(np.zeros((60, 60), bool), unknown)
+    staleness = np.full((60, 60), np.nan)
+    staleness[10:12, 10:12] = 1.0  # the corner of a table near the base, the rest of it seen since
+    staleness[12:20, 10:20] = 0.0
+    staleness[40:46, 40:48] = 1.0  # a table across the room
+    near = FrontierGoal((10, 14), (1.05, 1.45), 0.9, 30, True, path_m=1.0, revisit=True)
+    far = FrontierGoal((43, 38), (4.35, 3.85), 0.9, 400, True, path_m=5.0, revisit=True)
+    edge = FrontierGoal((54, 10), (5.45, 1.05), 1.0, 480, True, path_m=5.5)
+    ranked = ranked_by_gain(costmap, [near, edge, far], staleness, view_radius=1.0, speed=0.5, look_s=10.0)
+    # The whole table far away first (48 cells for 20 s), then the near corner (4 cells for 12 s); the frontier
+    # shows some 150 unknown cells, of which as many are expected to be table as among the known cells (114 of
+    # 3300): about 5 for 21 s, the least.
+    assert [g.xy for g in ranked] == [far.xy, near.xy, edge.xy]
+    assert ranked[0].value == pytest.approx(48 / 20.0)
+    assert ranked[1].value == pytest.approx(4 / 12.0)
+    assert 0.1 < ranked[2].value < ranked[1].value

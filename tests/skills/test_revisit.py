@@ -71,3 +71,13 @@ def _node_of(run: LeafRun, kind: type[T]) -> T:
     assert root is not None
     (node,) = [node for node in root.iterate() if type(node) is kind]
     return node
+
+
+def test_with_everything_just_seen_revisit_fails_nothing_stale(tmp_path: Path) -> None:
+    # Given a robot that has just looked around where it stands (every known place seen seconds ago)
+    session = _session(tmp_path, "two_rooms", TWO_ROOMS)
+    tree = '<Sequence><LookAround query="{q}"/><Revisit query="{q}" error_code="{why}"/></Sequence>'
+    # When it asks Revisit where to look again
+    run = tick_leaf(tree, session, inputs={"q": "pineapple"}, budget_s=60)
+    # Then Revisit fails with its reason from the vocabulary, which the tree can branch on
+    assert run.status == "FAILURE" and run.outputs["why"] == "nothing_stale", run.message
