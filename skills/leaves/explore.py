@@ -70,12 +70,13 @@ from skills.navigation.costmap import Costmap
 from skills.navigation.frontier import (
     FrontierGoal,
     explore_goals,
+    known_share,
     look_points,
     unreached_frontiers,
 )
 from skills.navigation.horizon import truncate_path
 from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap, on_grid
-from skills.navigation.search import moved_target_goals, support_of
+from skills.navigation.search import looked_near, moved_target_goals, support_of
 from skills.observe import FrameWatch
 from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases
 from skills.target import Target
@@ -254,15 +255,7 @@ class Explore(SkillLeaf):
             return False
         pose = self.motion.pose()
         grids = self.memory.grid_maps(PLAN_CELL_SIZE)
-        centre = grids.to_cell(np.array([[pose.x, pose.y, grids.floor_height]]))[0]
-        k = math.ceil(AROUND_RADIUS / grids.cell_size)
-        di, dj = np.mgrid[-k : k + 1, -k : k + 1]
-        r = np.hypot(di, dj) * grids.cell_size
-        ring = (r <= AROUND_RADIUS) & (r >= self.nav.blind_radius)
-        ii, jj = centre[0] + di[ring], centre[1] + dj[ring]
-        inside = (ii >= 0) & (ii < grids.shape[0]) & (jj >= 0) & (jj < grids.shape[1])
-        known = ~np.asarray(grids.unknown, bool)[ii[inside], jj[inside]]
-        return bool(known.sum() >= KNOWN_AROUND * ring.sum())
+        return known_share(grids, (pose.x, pose.y), (self.nav.blind_radius, AROUND_RADIUS)) >= KNOWN_AROUND
 
     def _excluded(self, xy: tuple[float, float]) -> bool:
         return any(math.dist(xy, bad) < EXCLUSION_RADIUS for bad in self.failed_goals)
@@ -309,20 +302,8 @@ class Explore(SkillLeaf):
         return open_goals
 
     def _looked_at(self, goals: list[FrontierGoal]) -> np.ndarray:
-        """(n,) bool: the goals within `LOOKED_RADIUS` of a place this node looked around from. A frontier that a
-        full look from nearby left unknown cannot be seen from where the base can stand (the floor behind a
-        table, the strip at a wall's foot that depth misses at a grazing angle): driving there again shows
-        nothing. A place unseen since a moved target went counts as looked at only by a look since then: what a
-        look there left stale is hidden from there (behind a wall: the share counts cells, not lines of sight)."""
-        if not self.looked_from or not goals:
-            return np.zeros(len(goals), bool)
-        xy = np.array([goal.xy for goal in goals])
-        looks = np.array(self.looked_from)
-        gaps = np.linalg.norm(xy[:, None, :] - looks[None, :, :2], axis=2) < LOOKED_RADIUS
-        revisits = np.array([goal.revisit for goal in goals])
-        since = -np.inf if self.lost_since is None else self.lost_since
-        recent = looks[:, 2] >= since
-        return np.asarray(np.where(revisits, (gaps & recent[None, :]).any(axis=1), gaps.any(axis=1)))
+        """(n,) bool: the goals near a place this node looked around from (`looked_near`)."""
+        return looked_near(goals, self.looked_from, LOOKED_RADIUS, self.lost_since)
 
     def _approach_goal(self, costmap: Costmap, search: SearchTree) -> FrontierGoal | None:
         """With no frontier reachable but some on the map, the reachable cell nearest to one of the nearest of them

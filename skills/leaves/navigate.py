@@ -15,8 +15,9 @@ obstacle, and after a contact or a stall (``blocked`` after `MAX_BLOCKED` in a r
 fails ``unreachable`` with the planner's reason. While no docking cell exists yet (the floor near a far target
 not yet seen: unknown cells are not navigable) the horizon drives towards the reachable cell nearest to the target
 and re-senses (`skills.navigation.approach.approach_path`); ``unreachable`` once no cell brings the base nearer,
-unless the base already stands within the arrival distance with a free line of sight: then it verifies from
-there (our addition: a counter's edge smeared by drift can hide every cell within d_m).
+unless the base already stands within the arrival distance with a free line of sight (on the map, or shown by the
+target's own image, taken from about where the base stands): then it verifies from there (our addition: a
+counter's edge smeared by drift can hide every cell within d_m; `skills.navigation.docking.within_reach`).
 
 Within `focus_radius` of the target the base faces it and the wrist camera tilts towards it, and every new frame
 is checked (focused verification): a verified detection within `stale_distance` refines the target (written back
@@ -26,7 +27,12 @@ detection written as the target), so that the tree's RecoveryNode runs Reacquire
 SUCCESS is the paper's criterion: the base has stopped within `arrival_distance` (1 m) of the target, and the
 target is fully visible in the wrist camera (a verified detection in a frame taken after the base stopped, its
 box inside the image). At the docking pose the leaf tries a few looks (`skills.navigation.approach.ADJUSTMENTS`)
-before it gives up. A target without a query (a literal ``x;y;z``) cannot be verified: it succeeds on arrival.
+before it gives up. When the base's turn towards the target meets furniture, the arm turns the camera instead
+(up to `MAX_CAMERA_YAW_DEG`), then the leaf docks elsewhere; a docking place whose turn met furniture is avoided
+while the target stays put, also in later runs. Looks none of whose frames should have shown the target (every
+turn blocked, or something in front of it) fail ``blocked`` or ``not_found``, never ``stale``: only such frames
+can say the target went. A target without a query (a literal ``x;y;z``) cannot be verified: it succeeds on
+arrival.
 """
 
 from __future__ import annotations

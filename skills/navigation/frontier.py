@@ -22,6 +22,7 @@ cell by the share of the observed cells within a view radius unseen for long, mi
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -177,6 +178,20 @@ def look_points(
     xy = np.concatenate(points)
     r = np.linalg.norm(xy - np.asarray(base_xy, np.float64), axis=1)
     return np.asarray(xy[(r >= near) & (r <= far)])
+
+
+def known_share(grids: GridMaps, xy: tuple[float, float], ring: tuple[float, float]) -> float:
+    """The share of the cells from `ring[0]` to `ring[1]` metres around `xy` that `grids` knows (not unknown;
+    cells outside the grid count as unknown): how much of the floor a look from there would see is mapped."""
+    centre = grids.to_cell(np.array([[xy[0], xy[1], grids.floor_height]]))[0]
+    k = math.ceil(ring[1] / grids.cell_size)
+    di, dj = np.mgrid[-k : k + 1, -k : k + 1]
+    r = np.hypot(di, dj) * grids.cell_size
+    band = (r <= ring[1]) & (r >= ring[0])
+    ii, jj = centre[0] + di[band], centre[1] + dj[band]
+    inside = (ii >= 0) & (ii < grids.shape[0]) & (jj >= 0) & (jj < grids.shape[1])
+    known = ~np.asarray(grids.unknown, bool)[ii[inside], jj[inside]]
+    return float(known.sum()) / max(int(band.sum()), 1)
 
 
 def _check(costmap: Costmap, recency: np.ndarray, semantic: np.ndarray, weight: float) -> None:
@@ -395,6 +410,7 @@ __all__ = [
     "FrontierGoal",
     "explore_goals",
     "frontier_scores",
+    "known_share",
     "look_points",
     "revisit_goals",
     "stale_counts",

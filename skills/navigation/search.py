@@ -146,10 +146,36 @@ def ranked_by_gain(
     return sorted(ranked, key=lambda goal: (-goal.value, goal.path_cost))
 
 
+def looked_near(
+    goals: list[FrontierGoal],
+    looked_from: list[tuple[float, float, float]],
+    radius: float,
+    lost_since: float | None = None,
+) -> np.ndarray:
+    """(n,) bool: the goals within `radius` of a place a look around was made from ((x, y, robot time) each).
+
+    A frontier that a full look from nearby left unknown cannot be seen from where the base can stand (the floor
+    behind a table, the strip at a wall's foot that depth misses at a grazing angle): driving there again shows
+    nothing. A revisit goal of a search for a target lost at `lost_since` counts as looked at only by a look since
+    then: what a look there left stale is hidden from there (behind a wall: the count is of cells, not of lines
+    of sight).
+    """
+    if not looked_from or not goals:
+        return np.zeros(len(goals), bool)
+    xy = np.array([goal.xy for goal in goals])
+    looks = np.array(looked_from)
+    gaps = np.linalg.norm(xy[:, None, :] - looks[None, :, :2], axis=2) < radius
+    revisits = np.array([goal.revisit for goal in goals])
+    since = -np.inf if lost_since is None else lost_since
+    recent = looks[:, 2] >= since
+    return np.asarray(np.where(revisits, (gaps & recent[None, :]).any(axis=1), gaps.any(axis=1)))
+
+
 __all__ = [
     "LOOK_TIME_S",
     "MIN_SUPPORT_CELLS",
     "SEARCH_SPEED_M_S",
+    "looked_near",
     "moved_target_goals",
     "ranked_by_gain",
     "support_of",

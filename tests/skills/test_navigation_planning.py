@@ -27,7 +27,7 @@ from skills.navigation import (
 )
 from skills.navigation.costmap import Costmap
 from skills.navigation.docking import local_free
-from skills.navigation.frontier import FrontierGoal, unreached_frontiers, unseen_since
+from skills.navigation.frontier import FrontierGoal, known_share, unreached_frontiers, unseen_since
 from skills.navigation.planner import trail_corridor
 from skills.navigation.search import ranked_by_gain
 
@@ -416,3 +416,14 @@ def test_a_search_ranks_goals_by_what_a_look_would_show_per_second_of_getting_th
     assert ranked[0].value == pytest.approx(48 / 20.0)
     assert ranked[1].value == pytest.approx(4 / 12.0)
     assert 0.1 < ranked[2].value < ranked[1].value
+
+
+def test_the_known_share_of_a_ring_counts_cells_outside_the_grid_as_unknown() -> None:
+    # A 4 x 4 m grid at 0.1 m, all known but its west half: a ring round its centre is half known; one round a
+    # point on its east edge is known only over the grid's part of it.
+    unknown = np.zeros((40, 40), bool)
+    unknown[:20, :] = True
+    grids = make_grids(np.zeros((40, 40), bool), unknown)
+    assert known_share(grids, (2.0, 2.0), (0.5, 1.5)) == pytest.approx(0.5, abs=0.03)
+    assert known_share(grids, (4.0, 2.0), (0.5, 1.5)) == pytest.approx(0.5, abs=0.05)
+    assert known_share(grids, (3.0, 2.0), (0.2, 0.8)) == 1.0
