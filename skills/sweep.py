@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -61,6 +61,13 @@ def look_around_phases(config: NavigationConfig, span: float = 2 * math.pi) -> l
     if config.floor_speed > 0:
         phases.insert(0, SweepPhase(config.floor_pitch, config.floor_speed, span))
     return phases
+
+
+def table_top_look(config: NavigationConfig) -> NavigationConfig:
+    """The look's parameters at a place whose floor is mapped already (a known place looked at again, the place
+    a target was judged gone from): the table-top turn only (`floor_speed` 0). The floor turn maps the floor near
+    the base; the table-top turn sees the floor from about 1.2 m out too."""
+    return replace(config, floor_speed=0.0)
 
 
 def sector_phases(centre: float, width: float, pitch: float, speed: float) -> list[SweepPhase]:
@@ -230,4 +237,12 @@ class Sweep:
         )
 
 
-__all__ = ["Sweep", "SweepPhase", "covering_sector", "look_around_phases", "sector_look_phases", "sector_phases"]
+__all__ = [
+    "Sweep",
+    "SweepPhase",
+    "covering_sector",
+    "look_around_phases",
+    "sector_look_phases",
+    "sector_phases",
+    "table_top_look",
+]

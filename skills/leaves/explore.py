@@ -50,7 +50,6 @@ blocked) are remembered across runs of the node, so a retrying tree does not pic
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import ClassVar
 
@@ -78,7 +77,7 @@ from skills.navigation.horizon import truncate_path
 from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap, on_grid
 from skills.navigation.search import looked_near, moved_target_goals, support_of
 from skills.observe import FrameWatch
-from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases
+from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases, table_top_look
 from skills.target import Target
 
 EXCLUSION_RADIUS = 0.5
@@ -485,26 +484,20 @@ class Explore(SkillLeaf):
         if not self.goals_this_run:
             return look_around_phases(self.nav)
         pose = self.motion.pose()
-        nav = self._known_place_look() if self._lost_place() else self.nav
+        nav = table_top_look(self.nav) if self._lost_place() else self.nav
         sector = covering_sector(self._worth_seeing((pose.x, pose.y)), (pose.x, pose.y), SECTOR_COVERAGE)
         if sector is None:
             return look_around_phases(nav)
         self.stats["sector_looks"] += 1
         return sector_look_phases(nav, *sector)
 
-    def _known_place_look(self) -> NavigationConfig:
-        """The look's parameters at a known place (one looked at again): the table-top turn only. The floor turn
-        maps the floor near the base, which is mapped there already; the table-top turn sees the floor from
-        about 1.2 m out too."""
-        return dataclasses.replace(self.nav, floor_speed=0.0)
-
     def _worth_seeing(self, base_xy: tuple[float, float]) -> np.ndarray:
         """(k, 2) floor points within the look's range that a look should see (`look_points`)."""
         grids = self.memory.grid_maps(PLAN_CELL_SIZE)
-        if self.lost_since is None:
-            return look_points(grids, base_xy, (self.nav.blind_radius, LOOK_RANGE_M))
-        last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE)
         ring = (self.nav.blind_radius, LOOK_RANGE_M)
+        if self.lost_since is None:
+            return look_points(grids, base_xy, ring)
+        last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE)
         return look_points(grids, base_xy, ring, last_seen=last_seen, since=self.lost_since, where=support_of(grids))
 
     def _finish(self) -> Status:

@@ -18,7 +18,6 @@ drove to where it was, so the floor here is mapped) the look is the table-top tu
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import ClassVar
 
@@ -28,7 +27,7 @@ from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
 from dream_bt.nodes.base import Status
 from skills.leaf import SkillLeaf, config_port, watched_target_ports
 from skills.observe import FrameWatch
-from skills.sweep import Sweep, look_around_phases
+from skills.sweep import Sweep, look_around_phases, table_top_look
 from skills.target import Target
 
 
@@ -60,8 +59,8 @@ class LookAround(SkillLeaf):
         )
         if self.rejected:
             # The target was judged gone from a place the base drove to: the floor here is mapped, and the look
-            # is for the tops of things (the table-top turn sees the floor from about 1.2 m out as well).
-            nav = dataclasses.replace(nav, floor_speed=0.0)
+            # is for the tops of things.
+            nav = table_top_look(nav)
         self.sweep = Sweep(self.robot, look_around_phases(nav, math.radians(float(self.read("sweep")))))
         self.sweep.start()
         self.feedback(self.sweep.describe())

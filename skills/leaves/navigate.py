@@ -238,10 +238,10 @@ class Navigate(SkillLeaf):
         """Whether the target's image was taken with the base within `SEEN_HERE_M` of `base_xy`."""
         if self.target.image_id < 0:
             return False
-        try:
-            taken = trail_points_of([self.memory.get_image(self.target.image_id).pose])
-        except KeyError:
+        obs = self.memory.observations.get(self.target.image_id)  # its pose only: no image to decode
+        if obs is None:
             return False
+        taken = trail_points_of([obs.optimised_pose])
         return bool(len(taken) and math.dist(tuple(taken[0]), base_xy) <= SEEN_HERE_M)
 
     def _dock_here(self, why: str) -> None:
@@ -386,7 +386,6 @@ class Navigate(SkillLeaf):
             # reached if the target is still in the camera's view, else try the next look.
             self.stats["blocked"] += 1
             self.turn_blocked = True
-            self._mark_contact()
             if abs(self._facing_error()) > LOOK_HALF_ANGLE:
                 if self._turn_camera_instead():
                     return Status.RUNNING

@@ -32,7 +32,7 @@ from skills.leaves.explore import Explore
 from skills.navigation.astar import SearchTree
 from skills.navigation.costmap import Costmap
 from skills.navigation.frontier import MIN_STALE, VIEW_RADIUS, FrontierGoal, revisit_goals
-from skills.sweep import SweepPhase, look_around_phases
+from skills.sweep import SweepPhase, look_around_phases, table_top_look
 
 
 class Revisit(Explore):
@@ -53,7 +53,7 @@ class Revisit(Explore):
         return None  # nothing unreached to head for: the stale places are all known cells
 
     def _look_phases(self) -> list[SweepPhase]:
-        return look_around_phases(self._known_place_look())  # a stale place is stale all round
+        return look_around_phases(table_top_look(self.nav))  # a stale place is stale all round
 
     def _lost_place(self) -> bool:
         # Explore already looks at the places unseen since a moved target went; Revisit, once those are used up

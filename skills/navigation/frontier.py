@@ -44,7 +44,7 @@ tops within about 1.5 m at the look's 15-40° camera pitch)."""
 
 MIN_STALE = 0.2
 """The share of the observed cells within `VIEW_RADIUS` of a revisit goal that must be stale for it to count (a
-staleness of 0.5 or more, `stale_fraction`: for V_T with `newest`, σ(β_T (T − μ_T)) ≥ 0.5, unseen for μ_T, 30 s
+staleness of 0.5 or more, `stale_counts`: for V_T with `newest`, σ(β_T (T − μ_T)) ≥ 0.5, unseen for μ_T, 30 s
 with the default memory parameters)."""
 
 
@@ -102,39 +102,30 @@ def frontier_scores(
     return weight * never_seen + (1.0 - weight) * _best_within(costmap, np.nan_to_num(semantic, nan=0.0), score_radius)
 
 
-def stale_fraction(costmap: Costmap, staleness: np.ndarray, radius: float, level: float = 0.5) -> np.ndarray:
-    """(ni, nj): for every cell, the share of the observed cells within `radius` of it whose staleness is at least
-    `level` (0 where none is observed): how much a look from there would refresh. A share, not the stalest cell,
-    so that a few cells no camera pose can see again (behind a table's legs) do not call the base back for ever.
-
-    Raises:
-        ValueError: the map's shape differs from the grid's.
-    """
-    return _share(*stale_counts(costmap, staleness, radius, level))
-
-
-def _share(seen: np.ndarray, old: np.ndarray) -> np.ndarray:
-    """old / seen where something is seen, 0 elsewhere."""
-    return np.clip(np.where(seen > 0.5, old / np.maximum(seen, 1.0), 0.0), 0.0, 1.0).astype(np.float64)
-
-
-def stale_counts(costmap: Costmap, staleness: np.ndarray, radius: float, level: float) -> tuple[np.ndarray, np.ndarray]:
-    """Per cell, how many observed cells lie within `radius` of it, and how many of those are stale (`level`)."""
-    if staleness.shape != costmap.shape:
-        raise ValueError(f"the staleness map {staleness.shape} must have the grid's shape {costmap.shape}")
-    observed = ~np.isnan(staleness)
-    stale = observed & (np.nan_to_num(staleness, nan=0.0) >= level)
+def disc_counts(costmap: Costmap, mask: np.ndarray, radius: float) -> np.ndarray:
+    """(ni, nj): for every cell, how many cells of `mask` lie within `radius` (m) of it."""
     disc = view_disc(costmap, radius).astype(np.float32)
     # OpenCV filters with a large kernel through the DFT: 15 ms on 240 x 280 with a 1.5 m disc, scipy's direct
     # convolution 325 ms (measured here). The disc is symmetric, so correlation is convolution. The DFT leaves
     # rounding noise of about 1e-4 where the true count is 0: counts are rounded.
-    seen = np.rint(cv2.filter2D(observed.astype(np.float32), -1, disc, borderType=cv2.BORDER_CONSTANT))
-    old = np.rint(cv2.filter2D(stale.astype(np.float32), -1, disc, borderType=cv2.BORDER_CONSTANT))
-    return seen, old
+    return np.rint(cv2.filter2D(np.asarray(mask, np.float32), -1, disc, borderType=cv2.BORDER_CONSTANT))
+
+
+def stale_counts(costmap: Costmap, staleness: np.ndarray, radius: float, level: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell, how many observed cells lie within `radius` of it, and how many of those are stale (`level`).
+
+    Raises:
+        ValueError: the map's shape differs from the grid's.
+    """
+    if staleness.shape != costmap.shape:
+        raise ValueError(f"the staleness map {staleness.shape} must have the grid's shape {costmap.shape}")
+    observed = ~np.isnan(staleness)
+    stale = observed & (np.nan_to_num(staleness, nan=0.0) >= level)
+    return disc_counts(costmap, observed, radius), disc_counts(costmap, stale, radius)
 
 
 def unseen_since(last_seen: np.ndarray, since: float) -> np.ndarray:
-    """A staleness map for `stale_fraction`: 1 where a cell was last seen before `since` (it may have changed since
+    """A staleness map for `revisit_goals`: 1 where a cell was last seen before `since` (it may have changed since
     then, out of view), 0 where it was seen since, NaN where never.
 
     Args:
@@ -364,7 +355,7 @@ def revisit_goals(
 ) -> list[FrontierGoal]:
     """Places to look again from when no frontier is left (our addition to the paper's exploration): reachable
     free cells scored by w F + (1 - w) V_S, F the share of the observed cells within `view_radius` that have gone
-    unseen for long (`stale_fraction` of the staleness map: `memory.maps2d.Maps2D.recency` with ``newest``, how
+    unseen for long (`stale_counts` of the staleness map: `memory.maps2d.Maps2D.recency` with ``newest``, how
     long since anything in a cell was seen) and V_S the best semantic value there, ranked as frontier goals are
     (d_e first, less `distance_weight` per metre of path).
 
@@ -390,7 +381,9 @@ def revisit_goals(
     """
     _check(costmap, staleness, semantic, config.recency_weight)
     seen, old = stale_counts(costmap, staleness, view_radius, 0.5)
-    share = _share(seen, old)
+    # A share, not the stalest cell, so that a few cells no camera pose can see again (behind a table's legs) do
+    # not call the base back for ever.
+    share = np.clip(np.where(seen > 0.5, old / np.maximum(seen, 1.0), 0.0), 0.0, 1.0)
     best_semantic = _best_within(costmap, np.nan_to_num(semantic, nan=0.0), view_radius)
     scores = config.recency_weight * share + (1.0 - config.recency_weight) * best_semantic
     free = np.asarray(costmap.grids.navigable, bool) & ~costmap.lethal
@@ -408,13 +401,13 @@ __all__ = [
     "MIN_STALE",
     "VIEW_RADIUS",
     "FrontierGoal",
+    "disc_counts",
     "explore_goals",
     "frontier_scores",
     "known_share",
     "look_points",
     "revisit_goals",
     "stale_counts",
-    "stale_fraction",
     "unreached_frontiers",
     "unseen_since",
     "view_disc",

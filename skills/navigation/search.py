@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import cv2
 import numpy as np
 
 from memory.maps2d import GridMaps
@@ -24,11 +23,11 @@ from skills.navigation.costmap import Costmap
 from skills.navigation.frontier import (
     VIEW_RADIUS,
     FrontierGoal,
+    disc_counts,
     explore_goals,
     revisit_goals,
     stale_counts,
     unseen_since,
-    view_disc,
 )
 from skills.navigation.planner import on_grid
 
@@ -135,8 +134,7 @@ def ranked_by_gain(
     unknown = np.asarray(costmap.grids.unknown, bool)
     known = max(int((~unknown).sum()), 1)
     density = float((~np.isnan(staleness)).sum()) / known
-    disc = view_disc(costmap, view_radius).astype(np.float32)
-    hidden = np.rint(cv2.filter2D(unknown.astype(np.float32), -1, disc, borderType=cv2.BORDER_CONSTANT))
+    hidden = disc_counts(costmap, unknown, view_radius)
     ranked = []
     for goal in goals:
         i, j = goal.cell

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -252,18 +253,13 @@ def test_the_grid_grows_to_hold_the_base_that_stands_outside_what_the_camera_saw
 
 
 class _OneImageMemory:
-    """A memory holding one image, taken by a camera at `camera_xy` looking along +x."""
+    """A memory holding one observation (id 7), taken by a camera at `camera_xy` looking along +x."""
 
     def __init__(self, camera_xy: tuple[float, float]) -> None:
         pose = np.eye(4)
         pose[:3, :3] = [[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]  # optical axis (z) along +x
         pose[:2, 3] = camera_xy
-        self.pose = pose
-
-    def get_image(self, image_id: int) -> object:
-        if image_id != 7:
-            raise KeyError(image_id)
-        return type("Image", (), {"pose": self.pose})()
+        self.observations = {7: SimpleNamespace(optimised_pose=pose)}
 
 
 def test_within_reach_the_base_verifies_from_where_it_saw_the_target_though_the_map_shows_no_sight_line() -> None:
