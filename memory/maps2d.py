@@ -6,6 +6,9 @@ navigable if it has voxels and all lie at or below it, unknown otherwise; fronti
 next to a navigable cell (4-neighbourhood), from which the explored region can grow.
 
 Grids are indexed [i, j], i along the plane's first axis `axes[0]`, j along `axes[1]` (for up = +z: x and y).
+Cells where the voxels have nothing take the retained geometry of global resets (`memory.retained`: the floor
+plan pruned observations saw), as points without features: V_S is NaN there.
+
 The per-voxel cell assignment and the grids are cached until the voxel map changes, so polling them every few
 ticks is cheap.
 """
@@ -17,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from memory.config import MemoryConfig
+from memory.retained import RetainedGeometry
 from memory.voxel_map import VoxelMap
 
 SUPPORT_LOW_M = 0.3
@@ -146,38 +150,46 @@ def _sigmoid(x: np.ndarray) -> np.ndarray:
 
 @dataclass
 class _Layout:
-    version: int
+    version: tuple[int, int]
     cell_size: float
-    slots: np.ndarray  # voxel slots sorted by cell
-    cell_of: np.ndarray  # flat cell per sorted voxel
-    starts: np.ndarray  # first sorted voxel of each occupied cell
+    slots: np.ndarray  # per sorted point: its voxel slot, or -1 - i for point i of the retained geometry
+    cell_of: np.ndarray  # flat cell per sorted point
+    starts: np.ndarray  # first sorted point of each occupied cell
     cells: np.ndarray  # flat index of each occupied cell
     grids: GridMaps
 
 
 class Maps2D:
-    """Builds and caches the 2D maps of a voxel map."""
+    """Builds and caches the 2D maps of a voxel map.
 
-    def __init__(self, config: MemoryConfig) -> None:
+    Args:
+        config: the memory's configuration.
+        retained: the geometry no stored observation can rebuild (`memory.retained`), used in the cells where
+            the voxels have nothing; None: the voxels alone.
+    """
+
+    def __init__(self, config: MemoryConfig, retained: RetainedGeometry | None = None) -> None:
         self.config = config
         self.up = np.asarray(config.up, np.float64)
         self.axes = plane_axes(self.up)
+        self.retained = retained
         self._cache: _Layout | None = None
 
     def _layout(self, voxels: VoxelMap, cell_size: float | None) -> _Layout:
         cs = float(cell_size or self.config.map_cell_size)
-        if self._cache is not None and self._cache.version == voxels.version and self._cache.cell_size == cs:
+        version = (voxels.version, self.retained.version if self.retained is not None else 0)
+        if self._cache is not None and self._cache.version == version and self._cache.cell_size == cs:
             return self._cache
         slots = voxels.slots
         pos = voxels.positions(slots).astype(np.float64)
-        heights_abs = pos @ self.up
+        old = self.retained.positions.astype(np.float64) if self.retained is not None else np.zeros((0, 3))
+        heights_abs = np.concatenate([pos, old]) @ self.up
         if self.config.floor_height is not None:
             floor = float(self.config.floor_height)
         else:
             floor = float(np.percentile(heights_abs, 2.0)) if heights_abs.size else 0.0
-        heights = heights_abs - floor
-        plane = pos @ self.axes.T
-        if slots.size:
+        plane = np.concatenate([pos, old]) @ self.axes.T
+        if plane.size:
             lo = np.floor(plane.min(axis=0) / cs) * cs - cs
             hi = np.floor(plane.max(axis=0) / cs) * cs + 2 * cs
         else:
@@ -186,10 +198,34 @@ class Maps2D:
         shape = np.maximum(np.rint((hi - lo) / cs).astype(np.int64), 1)
         ij = np.clip(np.floor((plane - lo) / cs).astype(np.int64), 0, shape - 1)
         flat = ij[:, 0] * shape[1] + ij[:, 1]
+        n_cells = int(shape[0] * shape[1])
+        # retained points count only where the voxels have nothing: the memory's own evidence supersedes them
+        seen_now = np.zeros(n_cells, bool)
+        seen_now[flat[: len(slots)]] = True
+        use = np.r_[np.ones(len(slots), bool), ~seen_now[flat[len(slots) :]]]
+        source = np.r_[slots, -1 - np.arange(len(old), dtype=np.int64)][use]
+        flat, heights = flat[use], heights_abs[use] - floor
         order = np.argsort(flat, kind="stable")
         flat_sorted = flat[order]
         starts = np.flatnonzero(np.r_[True, flat_sorted[1:] != flat_sorted[:-1]]) if flat.size else np.zeros(0, int)
         cells = flat_sorted[starts]
+        grids = self._grids(flat, heights, order, starts, cells, shape, lo, cs, floor)
+        self._cache = _Layout(version, cs, source[order], flat_sorted, starts, cells, grids)
+        return self._cache
+
+    def _grids(
+        self,
+        flat: np.ndarray,
+        heights: np.ndarray,
+        order: np.ndarray,
+        starts: np.ndarray,
+        cells: np.ndarray,
+        shape: np.ndarray,
+        lo: np.ndarray,
+        cs: float,
+        floor: float,
+    ) -> GridMaps:
+        """The grids from each point's flat cell and height above the floor (`order` sorts them by cell)."""
         n_cells = int(shape[0] * shape[1])
         max_h = np.full(n_cells, np.nan)
         if starts.size:
@@ -204,8 +240,7 @@ class Maps2D:
         navigable = occupied & ~obstacle
         unknown = ~occupied
         nav2 = navigable.reshape(shape)
-        frontier = frontier_cells(nav2, unknown.reshape(shape))
-        grids = GridMaps(
+        return GridMaps(
             origin=lo,
             cell_size=cs,
             axes=self.axes,
@@ -213,13 +248,11 @@ class Maps2D:
             floor_height=floor,
             obstacle=obstacle.reshape(shape),
             navigable=nav2,
-            frontier=frontier,
+            frontier=frontier_cells(nav2, unknown.reshape(shape)),
             unknown=unknown.reshape(shape),
             max_height=max_h.reshape(shape),
             support=support.reshape(shape),
         )
-        self._cache = _Layout(voxels.version, cs, slots[order], flat_sorted, starts, cells, grids)
-        return self._cache
 
     def nbytes(self) -> int:
         """Bytes held by the cached layout and grids (0 before the first query)."""
@@ -254,7 +287,11 @@ class Maps2D:
         lay = self._layout(voxels, cell_size)
         out = np.full(lay.grids.obstacle.size, np.nan)
         if lay.starts.size:
-            times = voxels.times(lay.slots)
+            own = lay.slots >= 0
+            times = np.empty(lay.slots.size, np.float64)
+            times[own] = voxels.times(lay.slots[own])
+            if self.retained is not None:
+                times[~own] = self.retained.times[-1 - lay.slots[~own]]
             reduce = np.maximum if newest else np.minimum
             out[lay.cells] = reduce.reduceat(times, lay.starts)
         return out.reshape(lay.grids.shape)
@@ -265,9 +302,12 @@ class Maps2D:
         out = np.full(lay.grids.obstacle.size, np.nan)
         if lay.starts.size:
             q = np.asarray(query, np.float32).reshape(-1)
-            scores = voxels.scores(q, lay.slots).astype(np.float64)
+            own = lay.slots >= 0
+            scores = np.full(lay.slots.size, -np.inf)  # retained geometry has no features
+            scores[own] = voxels.scores(q, lay.slots[own])
             s_max = np.maximum.reduceat(scores, lay.starts)
-            out[lay.cells] = _sigmoid(self.config.beta_s * (s_max - self.config.mu_s))
+            v_s = _sigmoid(self.config.beta_s * (s_max - self.config.mu_s))
+            out[lay.cells] = np.where(np.isfinite(s_max), v_s, np.nan)
         return out.reshape(lay.grids.shape)
 
 

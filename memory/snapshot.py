@@ -7,7 +7,8 @@ apart and put it back together, so the format does not depend on the memory clas
 The file is written to a temporary name in the same folder, flushed and fsynced, then renamed over the target
 (`os.replace`), so a crash leaves either the old snapshot or the new one, never a half-written file. Version 2
 adds the feature weights, the removal records and each observation's reference keyframe and relative pose;
-version 1 files still load (features weighted by counts, no removal records, no relative poses).
+version 1 files still load (features weighted by counts, no removal records, no relative poses). The retained
+geometry of global resets (`memory.retained`, arrays ``rt_*``) is optional: a file without it loads with none.
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ class SnapshotParts:
         last_time: the latest observation time.
         last_keyframe: the id of the latest keyframe (the reference of the next intermediate frame).
         newest_pruned_time: the latest time of any pruned observation (-inf: none).
+        retained: `RetainedGeometry.state()` arrays (None: a file written before the record existed).
     """
 
     config: MemoryConfig
@@ -57,6 +59,7 @@ class SnapshotParts:
     last_time: float
     last_keyframe: int | None
     newest_pruned_time: float = -np.inf
+    retained: dict[str, np.ndarray] | None = None
 
 
 def _observation_records(observations: list[Observation], arrays: dict[str, np.ndarray]) -> list[dict[str, Any]]:
@@ -100,6 +103,7 @@ def save_snapshot(path: Path, parts: SnapshotParts) -> None:
     path = Path(path)
     arrays: dict[str, np.ndarray] = {f"vox_{k}": v for k, v in parts.voxels.items()}
     arrays.update({f"rm_{k}": v for k, v in (parts.removals or {}).items()})
+    arrays.update({f"rt_{k}": v for k, v in (parts.retained or {}).items()})
     meta = {
         "format": FORMAT,
         "version": VERSION,
@@ -184,6 +188,7 @@ def load_snapshot(path: Path) -> SnapshotParts:
                     f"{path}: format {meta.get('format')!r} v{meta.get('version')}; expected {expected}"
                 )
             removals = {k[3:]: np.array(data[k]) for k in data.files if k.startswith("rm_")}
+            retained = {k[3:]: np.array(data[k]) for k in data.files if k.startswith("rt_")}
             last_kf = meta.get("last_keyframe")
             pruned_t = meta.get("newest_pruned_time")
             return SnapshotParts(
@@ -195,6 +200,7 @@ def load_snapshot(path: Path) -> SnapshotParts:
                 last_time=float(meta["last_time"]),
                 last_keyframe=int(last_kf) if last_kf is not None else None,
                 newest_pruned_time=float(pruned_t) if pruned_t is not None else -np.inf,
+                retained=retained or None,
             )
     except SnapshotError:
         raise

@@ -21,10 +21,11 @@ import torch
 from memory.config import MemoryConfig
 from memory.features import FeatureMap, patch_index
 from memory.geometry import backproject, check_intrinsics, orthonormalize_pose
-from memory.maps2d import GridMaps, Maps2D
+from memory.maps2d import GridMaps, Maps2D, plane_axes
 from memory.observations import Observation, ObservationStore, encode_color, encode_depth_mm
 from memory.reintegration import Reintegrator
 from memory.removals import RemovalLog
+from memory.retained import RetainedGeometry
 from memory.rmp import RmpBranch, RmpDecision, decide
 from memory.snapshot import SnapshotParts, load_snapshot, save_snapshot
 from memory.voxel_map import FrameVoxels, VoxelMap, aggregate_frame
@@ -112,7 +113,9 @@ class SpatialMemory:
         self.config = config or MemoryConfig()
         self.voxels = VoxelMap(self.config.voxel_size, self.config.feature_dim, self.config.feature_dtype)
         self.observations = ObservationStore(self.config)
-        self._maps = Maps2D(self.config)
+        #: The floor plan global resets cannot rebuild (`memory.retained`): the 2D maps use it where voxels lack.
+        self.retained = RetainedGeometry(plane_axes(np.asarray(self.config.up, np.float64)), self.config.voxel_size)
+        self._maps = Maps2D(self.config, self.retained)
         self.removals = RemovalLog()
         self._reintegrator = Reintegrator(self.config, self.voxels, self.observations, self.removals, self._aggregate)
         self._next_id = 0
@@ -294,6 +297,8 @@ class SpatialMemory:
         decision = decide([o.obs_id for o in keyframes], {o.obs_id: o.pose for o in keyframes}, optimised, self.config)
         reset = decision.branch == RmpBranch.GLOBAL
         targets = self._targets(decision)
+        if reset:  # what the rebuild cannot bring back keeps its place on the floor plan (`memory.retained`)
+            self.retained.retain(self.voxels, np.fromiter((o.obs_id for o in targets), np.int64, len(targets)))
         if targets:
             ids = {o.obs_id for o in targets}
             first = min(ids)
@@ -472,6 +477,7 @@ class SpatialMemory:
             "removals": self.removals.nbytes(),
             "workspace": self.voxels.workspace.nbytes(),
             "maps2d": self._maps.nbytes(),
+            "retained": self.retained.nbytes(),
         }
         parts["total"] = sum(v for k, v in parts.items() if k != "old_depth")
         return parts
@@ -487,6 +493,7 @@ class SpatialMemory:
             last_time=self.last_time,
             last_keyframe=self._last_keyframe,
             newest_pruned_time=self.observations.newest_pruned_time,
+            retained=self.retained.state(),
         )
         save_snapshot(Path(path), parts)
 
@@ -507,4 +514,5 @@ class SpatialMemory:
         memory._next_id = parts.next_id
         memory.last_time = parts.last_time
         memory._last_keyframe = parts.last_keyframe
+        memory.retained.load_state(parts.retained or {})
         return memory
