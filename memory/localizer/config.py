@@ -31,6 +31,8 @@ class LocalizerConfig:
         depth_window: half size in pixels of the window around a box centre whose median valid depth
             back-projects the centre.
         max_depth: depths beyond this (metres) are not used for back-projection.
+        min_depth_pixels: a box with fewer valid depths (below `max_depth`) is not localized: an object beyond the
+            depth range, whose box reads only what stands in front of it.
         verify: run the mLLM verifier (False gives the "retrieval + detector" variant of Table III).
         verifier_endpoint: base URL of an OpenAI-compatible API (".../v1"); the client posts to
             `{endpoint}/chat/completions`.
@@ -56,6 +58,7 @@ class LocalizerConfig:
     max_candidates_per_image: int = 3
     depth_window: int = 3
     max_depth: float = 3.0
+    min_depth_pixels: int = 8
     verify: bool = True
     verifier_endpoint: str = "https://dashscope.aliyuncs.com/compatible-mode/v1"
     verifier_model: str = "qwen-vl-max"
@@ -76,7 +79,7 @@ class LocalizerConfig:
             value = getattr(self, name)
             if not (isinstance(value, int) and value >= 1):
                 raise LocalizerConfigError(f"LocalizerConfig.{name} is {value!r}; expected an integer of at least 1")
-        for name in ("verifier_retries", "depth_window"):
+        for name in ("verifier_retries", "depth_window", "min_depth_pixels"):
             value = getattr(self, name)
             if not (isinstance(value, int) and value >= 0):
                 raise LocalizerConfigError(f"LocalizerConfig.{name} is {value!r}; expected an integer of at least 0")

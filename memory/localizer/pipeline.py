@@ -168,13 +168,17 @@ def backproject_pixel(
     window: int,
     max_depth: float,
     box: tuple[float, float, float, float] | None = None,
+    min_pixels: int = 0,
 ) -> np.ndarray | None:
     """The world point of image point (u, v) (pixel-edge coordinates, as detector boxes use).
 
     The depth is the median of the valid depths (0 < d < `max_depth`) in a (2 window + 1)² pixel window around the
-    point; when the window has none (a specular object's hole), the median over the box's central half, then the
-    25th percentile over the whole box (the object is nearer than what lies behind it), if a box is given. None
-    when no depth is found.
+    point, within the box if one is given (a window wider than a small box reads what lies around the object);
+    when the window has none (a specular object's hole), the median over the box's central half, then the 25th
+    percentile over the whole box (the object is nearer than what lies behind it). None when no depth is found,
+    or when the box holds fewer than `min_pixels` valid depths: the box of an object beyond the depth range reads
+    only what stands in front of it (on S3 a mug 8.4 m away, a 3 x 4 pixel box, took an orange's depth 1.9 m
+    away and was localized 7 m off).
     """
     if depth is None:
         return None
@@ -182,20 +186,26 @@ def backproject_pixel(
     col, row = int(np.floor(u)), int(np.floor(v))
     if not (0 <= col < w and 0 <= row < h):
         return None
-    patch = depth[max(0, row - window) : row + window + 1, max(0, col - window) : col + window + 1]
-    vals = patch[(patch > 0) & (patch < max_depth) & np.isfinite(patch)]
-    if vals.size == 0 and box is not None:
+
+    def valid(a: np.ndarray) -> np.ndarray:
+        return a[(a > 0) & (a < max_depth) & np.isfinite(a)]
+
+    r0, r1, c0, c1 = row - window, row + window + 1, col - window, col + window + 1
+    if box is not None:
         x0, y0, x1, y1 = box
+        whole = valid(depth[int(max(0, y0)) : int(min(h, np.ceil(y1))), int(max(0, x0)) : int(min(w, np.ceil(x1)))])
+        if whole.size < min_pixels:
+            return None
+        r0, r1 = max(r0, int(np.floor(y0))), min(r1, max(int(np.ceil(y1)), row + 1))
+        c0, c1 = max(c0, int(np.floor(x0))), min(c1, max(int(np.ceil(x1)), col + 1))
+    vals = valid(depth[max(0, r0) : max(r1, 0), max(0, c0) : max(c1, 0)])
+    if vals.size == 0 and box is not None:
         qx, qy = (x1 - x0) / 4.0, (y1 - y0) / 4.0
-        r0, r1 = int(max(0, y0 + qy)), int(min(h, np.ceil(y1 - qy)))
-        c0, c1 = int(max(0, x0 + qx)), int(min(w, np.ceil(x1 - qx)))
-        region = depth[r0 : max(r1, r0 + 1), c0 : max(c1, c0 + 1)]
-        vals = region[(region > 0) & (region < max_depth) & np.isfinite(region)]
-        if vals.size == 0:
-            whole = depth[int(max(0, y0)) : int(min(h, np.ceil(y1))), int(max(0, x0)) : int(min(w, np.ceil(x1)))]
-            whole = whole[(whole > 0) & (whole < max_depth) & np.isfinite(whole)]
-            if whole.size:
-                vals = np.array([np.percentile(whole, 25)])
+        q0, q1 = int(max(0, y0 + qy)), int(min(h, np.ceil(y1 - qy)))
+        p0, p1 = int(max(0, x0 + qx)), int(min(w, np.ceil(x1 - qx)))
+        vals = valid(depth[q0 : max(q1, q0 + 1), p0 : max(p1, p0 + 1)])
+        if vals.size == 0 and whole.size:
+            vals = np.array([np.percentile(whole, 25)])
     if vals.size == 0:
         return None
     z = float(np.median(vals))
@@ -383,7 +393,15 @@ class HybridLocalizer:
         for det in dets[: cfg.max_candidates_per_image]:
             u, v = det.centre
             pos = backproject_pixel(
-                view.depth, view.intrinsics, view.pose, u, v, cfg.depth_window, cfg.max_depth, det.box
+                view.depth,
+                view.intrinsics,
+                view.pose,
+                u,
+                v,
+                cfg.depth_window,
+                cfg.max_depth,
+                det.box,
+                cfg.min_depth_pixels,
             )
             if pos is None:
                 continue

@@ -173,3 +173,19 @@ def test_backprojection_uses_window_then_box_fallback() -> None:
     assert p is not None and p[2] == pytest.approx(2.0)
     assert backproject_pixel(None, K, np.eye(4), 1.0, 1.0, 1, 3.0) is None
     assert backproject_pixel(depth, K, np.eye(4), -5.0, 1.0, 1, 3.0) is None
+
+
+def test_a_small_box_reads_its_own_pixels_and_an_object_beyond_the_depth_range_is_not_localized() -> None:
+    # a small object far away (no return: beyond the sensor's range) in front of a nearer table edge
+    depth = np.zeros((H, W), np.float32)
+    depth[26:, :] = 1.9  # the table edge below the object, 1.9 m away
+    box = (31.0, 22.0, 34.0, 26.0)  # 3 x 4 pixels, all beyond the range
+    assert backproject_pixel(depth, K, np.eye(4), 32.5, 24.0, 3, 3.0, box) is None  # the window stays in the box
+    box = (31.0, 22.0, 34.0, 28.0)  # the box's lower rows hold 6 pixels of the table edge
+    p = backproject_pixel(depth, K, np.eye(4), 32.5, 25.0, 3, 3.0, box)
+    assert p is not None and p[2] == pytest.approx(1.9)  # without a minimum, the edge's depth is taken
+    assert backproject_pixel(depth, K, np.eye(4), 32.5, 25.0, 3, 3.0, box, min_pixels=8) is None
+    # a near object of the same size in pixels keeps its position: its own pixels hold the depth
+    depth[22:28, 31:34] = 2.5
+    p = backproject_pixel(depth, K, np.eye(4), 32.5, 25.0, 3, 3.0, box, min_pixels=8)
+    assert p is not None and p[2] == pytest.approx(2.5)
