@@ -59,6 +59,7 @@ from py_trees.ports import PortInformation
 from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
 from dream_bt.nodes.base import Status
 from drivers.interfaces import CollisionStop
+from memory.maps2d import GridMaps
 from skills.base_motion import BaseMotion, FollowConfig, MotionResult
 from skills.camera_view import look_configuration, move_arm
 from skills.config import NavigationConfig
@@ -75,7 +76,7 @@ from skills.navigation.frontier import (
 )
 from skills.navigation.horizon import truncate_path
 from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap, on_grid
-from skills.navigation.search import looked_near, moved_target_goals, support_of
+from skills.navigation.search import closely_seen_last, looked_near, moved_target_goals, support_of
 from skills.observe import FrameWatch
 from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases, table_top_look
 from skills.target import Target
@@ -348,7 +349,7 @@ class Explore(SkillLeaf):
         if self.lost_since is None:
             return explore_goals(costmap, base, recency, semantic, self.nav, self.nav.score_radius, search=search)
         grids = self.memory.grid_maps(PLAN_CELL_SIZE)
-        last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE)
+        last_seen = self._search_last_seen(grids)
         return moved_target_goals(
             costmap, base, grids, last_seen, recency, semantic, self.lost_since, self.nav, search=search
         )
@@ -497,8 +498,14 @@ class Explore(SkillLeaf):
         ring = (self.nav.blind_radius, LOOK_RANGE_M)
         if self.lost_since is None:
             return look_points(grids, base_xy, ring)
-        last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE)
+        last_seen = self._search_last_seen(grids)
         return look_points(grids, base_xy, ring, last_seen=last_seen, since=self.lost_since, where=support_of(grids))
+
+    def _search_last_seen(self, grids: GridMaps) -> np.ndarray:
+        """The last-seen map of a search for a moved target: seen since the loss only where seen from close."""
+        assert self.lost_since is not None
+        last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE)
+        return closely_seen_last(last_seen, grids, self.memory.observations, self.lost_since)
 
     def _finish(self) -> Status:
         looked_for = (self.goal.beyond or self.goal.xy) if self.goals_this_run else None

@@ -12,7 +12,9 @@ a room unseen since.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -39,6 +41,12 @@ LOOK_TIME_S = 10.0
 """What a look at a goal costs (s): a sector at 0.5 rad/s with the tilt and the turn to its edge."""
 
 
+CLOSE_LOOK_M = 2.0
+"""A cell counts as seen since the target went only where a frame since then had it this close (m) within its
+horizontal field of view: an 8 cm object 2 m away is about 9 pixels wide at 320 x 240, and one farther is mostly
+missed by the detector. On S1 #2 the first look saw a table's top from 2.9 m just after the red pepper was put
+there, and the search never went back to it."""
+
 MIN_SUPPORT_CELLS = 20
 """A known place is worth looking at again when at least this many support cells (5 cm) in its view are unseen
 since the target went: 0.05 m², the top of a small box."""
@@ -47,6 +55,43 @@ since the target went: 0.05 m², the top of a small box."""
 def support_of(grids: GridMaps) -> np.ndarray:
     """(ni, nj) bool: the grid's support cells (`GridMaps.support`), none where the maps did not record them."""
     return np.zeros(grids.shape, bool) if grids.support is None else np.asarray(grids.support, bool)
+
+
+def closely_seen_last(
+    last_seen: np.ndarray, grids: GridMaps, observations: Iterable[Any], since: float, radius: float = CLOSE_LOOK_M
+) -> np.ndarray:
+    """`last_seen` for a search for a target gone since robot time `since`: a cell that no stored frame since then
+    had within `radius` in its horizontal field of view counts as last seen before `since` (NaN stays NaN).
+
+    Args:
+        last_seen: per cell of `grids`, the latest time anything in it was seen (`Maps2D.last_seen`).
+        grids: the memory's 2D maps.
+        observations: the memory's stored observations (`pose`, `intrinsics`, `image_shape`, `timestamp`).
+        since: when the target was last seen where it was.
+        radius: how close a view must be (m).
+    """
+    frames = [o for o in observations if o.timestamp >= since]
+    close = np.zeros(grids.shape, bool)
+    if frames:
+        poses = np.array([o.pose for o in frames], np.float64)
+        centre = poses[:, :3, 3] @ grids.axes.T  # the cameras on the floor plan
+        forward = poses[:, :3, 2] @ grids.axes.T
+        norm = np.linalg.norm(forward, axis=1, keepdims=True)
+        forward = forward / np.maximum(norm, 1e-9)
+        half = np.array([np.arctan2(o.image_shape[1] / 2.0, o.intrinsics[0, 0]) for o in frames])
+        steep = norm[:, 0] < 0.2  # looking nearly straight down: the floor around the camera, any direction
+        r = int(np.ceil(radius / grids.cell_size))
+        di, dj = np.mgrid[-r : r + 1, -r : r + 1].reshape(2, -1)
+        cells = np.floor((centre - grids.origin) / grids.cell_size).astype(np.int64)
+        ci, cj = cells[:, :1] + di, cells[:, 1:] + dj  # (frames, window)
+        offset = (np.stack([ci, cj], axis=-1) + 0.5) * grids.cell_size + grids.origin - centre[:, None, :]
+        dist = np.linalg.norm(offset, axis=-1)
+        ahead = np.einsum("fkd,fd->fk", offset, forward) >= dist * np.cos(half)[:, None]
+        seen = (dist <= radius) & (ahead | steep[:, None])
+        seen &= (ci >= 0) & (ci < grids.shape[0]) & (cj >= 0) & (cj < grids.shape[1])
+        close[ci[seen], cj[seen]] = True
+    before = np.minimum(np.nan_to_num(last_seen, nan=0.0), np.nextafter(since, -np.inf))
+    return np.where(np.isnan(last_seen) | close, last_seen, before)
 
 
 def moved_target_goals(
@@ -170,9 +215,11 @@ def looked_near(
 
 
 __all__ = [
+    "CLOSE_LOOK_M",
     "LOOK_TIME_S",
     "MIN_SUPPORT_CELLS",
     "SEARCH_SPEED_M_S",
+    "closely_seen_last",
     "looked_near",
     "moved_target_goals",
     "ranked_by_gain",

@@ -29,7 +29,7 @@ from skills.navigation.costmap import Costmap
 from skills.navigation.docking import local_free
 from skills.navigation.frontier import FrontierGoal, known_share, unreached_frontiers, unseen_since
 from skills.navigation.planner import trail_corridor
-from skills.navigation.search import ranked_by_gain
+from skills.navigation.search import closely_seen_last, ranked_by_gain
 
 CELL = 0.1
 HALF_WIDTH = 0.25  # the Ranger Mini's 0.50 m width; with the 0.05 m margin r = 0.30 m
@@ -427,3 +427,37 @@ def test_the_known_share_of_a_ring_counts_cells_outside_the_grid_as_unknown() ->
     assert known_share(grids, (2.0, 2.0), (0.5, 1.5)) == pytest.approx(0.5, abs=0.03)
     assert known_share(grids, (4.0, 2.0), (0.5, 1.5)) == pytest.approx(0.5, abs=0.05)
     assert known_share(grids, (3.0, 2.0), (0.2, 0.8)) == 1.0
+
+
+class _Frame:
+    """What `closely_seen_last` reads of a stored observation: a camera at (x, y) 1 m up, looking along `yaw`
+    (pitched 30° down), 320 x 240 with a 69° horizontal field of view, taken at time `t`."""
+
+    def __init__(self, x: float, y: float, yaw: float, t: float) -> None:
+        pitch = math.radians(30.0)
+        forward = np.array([math.cos(yaw) * math.cos(pitch), math.sin(yaw) * math.cos(pitch), -math.sin(pitch)])
+        right = np.array([math.sin(yaw), -math.cos(yaw), 0.0])
+        self.pose = np.eye(4)
+        self.pose[:3, 0], self.pose[:3, 1], self.pose[:3, 2] = right, np.cross(forward, right), forward
+        self.pose[:3, 3] = (x, y, 1.0)
+        self.intrinsics = np.array([[232.0, 0.0, 160.0], [0.0, 232.0, 120.0], [0.0, 0.0, 1.0]])
+        self.image_shape = (240, 320)
+        self.timestamp = t
+
+
+def test_a_search_counts_a_table_as_seen_since_the_target_went_only_from_a_close_view() -> None:
+    # A 6 x 6 m known room at 0.1 m, everything last seen at t = 20 s; the target went at t = 10 s. Since then one
+    # frame looked east from (0.5, 3) (a table 1.5 m ahead, one 3.5 m ahead), one looked north from (5, 0.5).
+    grids = make_grids(np.zeros((60, 60), bool))
+    last_seen = np.full((60, 60), 20.0)
+    last_seen[:, 59] = np.nan  # never seen
+    frames = [_Frame(0.5, 3.0, 0.0, 15.0), _Frame(5.0, 0.5, math.pi / 2, 18.0), _Frame(3.0, 3.0, 0.0, 5.0)]
+    seen = closely_seen_last(last_seen, grids, frames, since=10.0, radius=2.0)
+    stale = unseen_since(seen, 10.0)
+    assert stale[20, 30] == 0.0  # (2.05, 3.05): 1.5 m ahead of the first camera
+    assert stale[40, 30] == 1.0  # (4.05, 3.05): 3.5 m ahead, too far for a small object
+    assert stale[50, 20] == 0.0  # (5.05, 2.05): 1.5 m ahead of the second camera
+    assert stale[30, 5] == 1.0  # (3.05, 0.55): 2 m to the side of the second camera, out of its view
+    assert stale[35, 30] == 1.0  # close to the third frame, which came before the target went
+    assert np.isnan(stale[10, 59])
+    assert seen[20, 30] == 20.0 and seen[40, 30] < 10.0  # a close view keeps the memory's own time
