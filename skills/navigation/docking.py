@@ -241,14 +241,16 @@ def docking_path(
 def within_reach(
     costmap: Costmap, base_xy: tuple[float, float], target: Target, config: NavigationConfig, seen_here: bool
 ) -> bool:
-    """Whether the base already stands within the arrival distance of the target (less `DOCKING_MARGIN_M`) with
-    a free line of sight, so that looking from there can meet the paper's criterion although the map shows no
-    docking cell (the furniture's edge smeared by a cell or two of drift hides the ring within d_m). The line of
-    sight is free on the map, or `seen_here`: the target was verified in a frame the camera took from about
-    there, and the detection itself shows the sight line (the map's smeared edge between them does not: S2 #0
-    of the benchmark gave up 0.9 m from the hamburger it had just verified).
+    """Whether the base already stands within the arrival distance of the target with a free line of sight, so
+    that looking from there can meet the paper's criterion although the map shows no docking cell (the
+    furniture's edge smeared by a cell or two of drift hides the ring within d_m). The line of sight is free on
+    the map, or `seen_here`: the target was verified in a frame the camera took from about there, and the
+    detection itself shows the sight line (the map's smeared edge between them does not: S2 #0 of the benchmark
+    gave up 0.9 m from the hamburger it had just verified). This is the last resort once no docking point and
+    no approach is left, so the whole arrival distance counts (no `DOCKING_MARGIN_M`): the final look decides
+    (S2 #0 gave up again 0.96 m from the hamburger, 0.98 m in truth).
     """
-    if target.distance_xy(base_xy) > config.arrival_distance - DOCKING_MARGIN_M:
+    if target.distance_xy(base_xy) > config.arrival_distance:
         return False
     if seen_here:
         return True

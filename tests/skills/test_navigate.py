@@ -284,3 +284,5 @@ def test_within_reach_the_base_verifies_from_where_it_saw_the_target_though_the_
     leaf.target = Target("cup", (2.05, 1.0, 0.8), image_id=7)  # seen from here, but beyond reach
     leaf.resources = {"memory": _OneImageMemory((1.3, 1.0))}
     assert not leaf._in_reach_here(costmap, base)
+    leaf.target = Target("cup", (1.97, 1.0, 0.8), image_id=7)  # 0.97 m: within the arrival distance, the last look
+    assert leaf._in_reach_here(costmap, base)  # decides
