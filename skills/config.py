@@ -44,6 +44,9 @@ class NavigationConfig:
         explore_goals: frontier goals one Explore run heads for (a goal seen on the way is replaced by the next
             best) before it drives to the last one and looks around there.
         focus_sweep: the width of Reacquire's focused sweep around the cached target (deg).
+        search_tops: Explore searches for a target never seen as for a moved one (our addition,
+            `skills.navigation.search`): frontiers and the table tops not yet looked at from within 2 m, ranked by
+            what a look shows per second; False: the paper's frontier score alone until the target goes.
     """
 
     min_goal_distance: float = 0.85
@@ -70,6 +73,7 @@ class NavigationConfig:
     arrival_distance: float = 1.0
     explore_goals: int = 3
     focus_sweep: float = 120.0
+    search_tops: bool = True
 
 
 @dataclass(frozen=True)

@@ -66,6 +66,7 @@ from skills.config import NavigationConfig
 from skills.leaf import SkillLeaf, config_port, query_port, watched_target_ports
 from skills.navigation.approach import approach_path
 from skills.navigation.astar import PlannedPath, SearchTree, UnreachableError, plan_path, search_from
+from skills.navigation.close_views import CloseViews, search_staleness
 from skills.navigation.costmap import Costmap
 from skills.navigation.frontier import (
     FrontierGoal,
@@ -76,7 +77,7 @@ from skills.navigation.frontier import (
 )
 from skills.navigation.horizon import truncate_path
 from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap, on_grid
-from skills.navigation.search import closely_seen_last, looked_near, moved_target_goals, support_of
+from skills.navigation.search import looked_near, search_goals, support_of
 from skills.observe import FrameWatch
 from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases, table_top_look
 from skills.target import Target
@@ -166,6 +167,8 @@ class Explore(SkillLeaf):
         self.sweep: Sweep | None = None
         #: Where the base touched what the map did not show, kept across runs (`PlanningMap.contacts`).
         self.contacts: list[tuple[float, float]] = []
+        #: Where the camera looked from close, kept across runs (`skills.navigation.close_views`).
+        self.close_views: CloseViews | None = None
 
     # ------------------------------------------------------------------ the hooks
     def on_start(self) -> Status:
@@ -338,7 +341,8 @@ class Explore(SkillLeaf):
 
     def _goals(self, costmap: Costmap, search: SearchTree) -> list[FrontierGoal]:
         """The goal candidates, best first: frontier goals (Eq. explore_goals) and, for a target known to have
-        moved, the search's goals (`skills.navigation.search.moved_target_goals`, our addition).
+        moved (and, with `search_tops`, one never seen), the search's goals
+        (`skills.navigation.search.search_goals`, our addition).
 
         Raises:
             UnreachableError: none, or the base's own reasons.
@@ -346,13 +350,11 @@ class Explore(SkillLeaf):
         pose = self.motion.pose()
         base = (pose.x, pose.y)
         recency, semantic = self._value_maps(costmap)
-        if self.lost_since is None:
+        if self.lost_since is None and not self.nav.search_tops:
             return explore_goals(costmap, base, recency, semantic, self.nav, self.nav.score_radius, search=search)
         grids = self.memory.grid_maps(PLAN_CELL_SIZE)
-        last_seen = self._search_last_seen(grids)
-        return moved_target_goals(
-            costmap, base, grids, last_seen, recency, semantic, self.lost_since, self.nav, search=search
-        )
+        staleness = self._staleness(grids)
+        return search_goals(costmap, base, grids, staleness, recency, semantic, self.nav, search=search)
 
     def _choose_goal(self) -> None:
         """Head for the best frontier goal that A* reaches (a new goal of this run)."""
@@ -496,16 +498,20 @@ class Explore(SkillLeaf):
         """(k, 2) floor points within the look's range that a look should see (`look_points`)."""
         grids = self.memory.grid_maps(PLAN_CELL_SIZE)
         ring = (self.nav.blind_radius, LOOK_RANGE_M)
-        if self.lost_since is None:
+        if self.lost_since is None and not self.nav.search_tops:
             return look_points(grids, base_xy, ring)
-        last_seen = self._search_last_seen(grids)
-        return look_points(grids, base_xy, ring, last_seen=last_seen, since=self.lost_since, where=support_of(grids))
+        stale = self._staleness(grids)
+        return look_points(grids, base_xy, ring, last_seen=np.where(stale == 1.0, -np.inf, 0.0), since=-1.0)
 
-    def _search_last_seen(self, grids: GridMaps) -> np.ndarray:
-        """The last-seen map of a search for a moved target: seen since the loss only where seen from close."""
-        assert self.lost_since is not None
+    def _staleness(self, grids: GridMaps) -> np.ndarray:
+        """The search's staleness map on `grids` (`search_staleness`): the support cells not looked at from close
+        since the target was last seen where it was (any time for a target never seen)."""
+        if self.close_views is None:
+            self.close_views = CloseViews(grids.axes, PLAN_CELL_SIZE)
+        self.close_views.update(self.memory.observations)
+        since = -np.inf if self.lost_since is None else self.lost_since
         last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE)
-        return closely_seen_last(last_seen, grids, self.memory.observations, self.lost_since)
+        return search_staleness(last_seen, self.close_views.on(grids), since, support_of(grids))
 
     def _finish(self) -> Status:
         looked_for = (self.goal.beyond or self.goal.xy) if self.goals_this_run else None

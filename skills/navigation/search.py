@@ -1,20 +1,20 @@
-"""The search for a target that a human moved (our addition to DREAM Sec. III-B's exploration): where to look next.
+"""The search for a target (our addition to DREAM Sec. III-B's exploration): where to look next.
 
-Navigate found the target gone from where the memory had it (its rejected places), so the object was put down
-somewhere out of the robot's view since it was last seen there. It rests on the top of something: a table, a
-counter, a chair. The candidates are the frontier goals of the paper's exploration (the object may be where the
-robot has not been) and the known places from which support cells (`memory.maps2d.GridMaps.support`) unseen since
-then lie within view (`revisit_goals` over those cells). Both kinds are ranked by what a look from there would
-show per second of getting there and looking (`ranked_by_gain`): a greedy coverage order, in which a whole table
-across the room outranks the last few cells of one beside the base, and a small frontier speck does not outrank
-a room unseen since.
+A small object rests on the top of something: a table, a counter, a chair. The memory marks those tops as its
+support cells (`memory.maps2d.GridMaps.support`); a search has looked at one only where a frame had it within
+2 m (`skills.navigation.close_views`: farther, the object is a few pixels the detector mostly misses). For a
+target never seen, every support cell not yet looked at from close is worth a look; for one that a human moved
+(Navigate found it gone from where the memory had it), every support cell not looked at from close since it was
+last seen there. The candidates are the frontier goals of the paper's exploration (the object may be where the
+robot has not been) and the known places from which such support cells lie within view (`revisit_goals` over
+those cells). Both kinds are ranked by what a look from there would show per second of getting there and
+looking (`ranked_by_gain`): a greedy coverage order, in which a whole table across the room outranks the last
+few cells of one beside the base, and a small frontier speck does not outrank a room unseen since.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import replace
-from typing import Any
 
 import numpy as np
 
@@ -29,7 +29,6 @@ from skills.navigation.frontier import (
     explore_goals,
     revisit_goals,
     stale_counts,
-    unseen_since,
 )
 from skills.navigation.planner import on_grid
 
@@ -41,12 +40,6 @@ LOOK_TIME_S = 10.0
 """What a look at a goal costs (s): a sector at 0.5 rad/s with the tilt and the turn to its edge."""
 
 
-CLOSE_LOOK_M = 2.0
-"""A cell counts as seen since the target went only where a frame since then had it this close (m) within its
-horizontal field of view: an 8 cm object 2 m away is about 9 pixels wide at 320 x 240, and one farther is mostly
-missed by the detector. On S1 #2 the first look saw a table's top from 2.9 m just after the red pepper was put
-there, and the search never went back to it."""
-
 MIN_SUPPORT_CELLS = 20
 """A known place is worth looking at again when at least this many support cells (5 cm) in its view are unseen
 since the target went: 0.05 m², the top of a small box."""
@@ -57,63 +50,25 @@ def support_of(grids: GridMaps) -> np.ndarray:
     return np.zeros(grids.shape, bool) if grids.support is None else np.asarray(grids.support, bool)
 
 
-def closely_seen_last(
-    last_seen: np.ndarray, grids: GridMaps, observations: Iterable[Any], since: float, radius: float = CLOSE_LOOK_M
-) -> np.ndarray:
-    """`last_seen` for a search for a target gone since robot time `since`: a cell that no stored frame since then
-    had within `radius` in its horizontal field of view counts as last seen before `since` (NaN stays NaN).
-
-    Args:
-        last_seen: per cell of `grids`, the latest time anything in it was seen (`Maps2D.last_seen`).
-        grids: the memory's 2D maps.
-        observations: the memory's stored observations (`pose`, `intrinsics`, `image_shape`, `timestamp`).
-        since: when the target was last seen where it was.
-        radius: how close a view must be (m).
-    """
-    frames = [o for o in observations if o.timestamp >= since]
-    close = np.zeros(grids.shape, bool)
-    if frames:
-        poses = np.array([o.pose for o in frames], np.float64)
-        centre = poses[:, :3, 3] @ grids.axes.T  # the cameras on the floor plan
-        forward = poses[:, :3, 2] @ grids.axes.T
-        norm = np.linalg.norm(forward, axis=1, keepdims=True)
-        forward = forward / np.maximum(norm, 1e-9)
-        half = np.array([np.arctan2(o.image_shape[1] / 2.0, o.intrinsics[0, 0]) for o in frames])
-        steep = norm[:, 0] < 0.2  # looking nearly straight down: the floor around the camera, any direction
-        r = int(np.ceil(radius / grids.cell_size))
-        di, dj = np.mgrid[-r : r + 1, -r : r + 1].reshape(2, -1)
-        cells = np.floor((centre - grids.origin) / grids.cell_size).astype(np.int64)
-        ci, cj = cells[:, :1] + di, cells[:, 1:] + dj  # (frames, window)
-        offset = (np.stack([ci, cj], axis=-1) + 0.5) * grids.cell_size + grids.origin - centre[:, None, :]
-        dist = np.linalg.norm(offset, axis=-1)
-        ahead = np.einsum("fkd,fd->fk", offset, forward) >= dist * np.cos(half)[:, None]
-        seen = (dist <= radius) & (ahead | steep[:, None])
-        seen &= (ci >= 0) & (ci < grids.shape[0]) & (cj >= 0) & (cj < grids.shape[1])
-        close[ci[seen], cj[seen]] = True
-    before = np.minimum(np.nan_to_num(last_seen, nan=0.0), np.nextafter(since, -np.inf))
-    return np.where(np.isnan(last_seen) | close, last_seen, before)
-
-
-def moved_target_goals(
+def search_goals(
     costmap: Costmap,
     base_xy: tuple[float, float],
     grids: GridMaps,
-    last_seen: np.ndarray,
+    staleness: np.ndarray,
     recency: np.ndarray,
     semantic: np.ndarray,
-    since: float,
     config: NavigationConfig,
     search: SearchTree | None = None,
 ) -> list[FrontierGoal]:
-    """Where to look for a target last seen at robot time `since` and gone since, best first (module docstring).
+    """Where to look for a target, best first (module docstring).
 
     Args:
         costmap: the planning grid.
         base_xy: the base's (x, y).
-        grids: the memory's 2D maps (for the support cells), of the same cell size.
-        last_seen: per cell of `grids`, the latest time anything in it was seen (NaN: never).
+        grids: the memory's 2D maps, of the same cell size.
+        staleness: per cell of `grids`, 1 for a support cell not looked at from close since the target could have
+            come there, 0 for one that was, NaN elsewhere (`close_views.search_staleness`).
         recency, semantic: V_T and V_S on the planning grid (`frontier.explore_goals`).
-        since: when the target was last seen where it was.
         config: the navigation parameters.
         search: the search tree from the base on `costmap` when the caller has it.
 
@@ -126,11 +81,10 @@ def moved_target_goals(
         if error.reason != "no_frontier":
             raise
         goals = []
-    # Only the tops of things count: the object rests on one (the floor's staleness says nothing of it, and a
-    # look at the table-top pitch leaves the floor near the base unseen: counted, it called the base back a metre
-    # at a time).
-    support = on_grid(support_of(grids).astype(np.float64), grids.origin, costmap) > 0.5
-    staleness = np.where(support, unseen_since(on_grid(last_seen, grids.origin, costmap), since), np.nan)
+    # Only the tops of things count (the caller's staleness): the object rests on one (the floor's staleness says
+    # nothing of it, and a look at the table-top pitch leaves the floor near the base unseen: counted, it called
+    # the base back a metre at a time).
+    staleness = on_grid(staleness, grids.origin, costmap)
     try:
         stale = revisit_goals(
             costmap, base_xy, staleness, semantic, config, search=search, min_stale_cells=MIN_SUPPORT_CELLS
@@ -215,13 +169,11 @@ def looked_near(
 
 
 __all__ = [
-    "CLOSE_LOOK_M",
     "LOOK_TIME_S",
     "MIN_SUPPORT_CELLS",
     "SEARCH_SPEED_M_S",
-    "closely_seen_last",
     "looked_near",
-    "moved_target_goals",
     "ranked_by_gain",
+    "search_goals",
     "support_of",
 ]

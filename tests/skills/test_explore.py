@@ -65,10 +65,10 @@ FIND = (
 )
 
 
-def _session(tmp_path: Path, name: str, text: str) -> SimSession:
+def _session(tmp_path: Path, name: str, text: str, search_tops: bool = True) -> SimSession:
     path = tmp_path / f"{name}.yaml"
     path.write_text(text)
-    config = DreamConfig(navigation=NavigationConfig(look_speed=1.0))
+    config = DreamConfig(navigation=NavigationConfig(look_speed=1.0, search_tops=search_tops))
     return sim_session(str(path), seed=0, human="never", width=160, height=120, config=config)
 
 

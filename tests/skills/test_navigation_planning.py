@@ -25,11 +25,12 @@ from skills.navigation import (
     revisit_goals,
     truncate_path,
 )
+from skills.navigation.close_views import CloseViews, search_staleness
 from skills.navigation.costmap import Costmap
 from skills.navigation.docking import local_free
 from skills.navigation.frontier import FrontierGoal, known_share, unreached_frontiers, unseen_since
 from skills.navigation.planner import trail_corridor
-from skills.navigation.search import closely_seen_last, ranked_by_gain
+from skills.navigation.search import ranked_by_gain
 
 CELL = 0.1
 HALF_WIDTH = 0.25  # the Ranger Mini's 0.50 m width; with the 0.05 m margin r = 0.30 m
@@ -430,13 +431,14 @@ def test_the_known_share_of_a_ring_counts_cells_outside_the_grid_as_unknown() ->
 
 
 class _Frame:
-    """What `closely_seen_last` reads of a stored observation: a camera at (x, y) 1 m up, looking along `yaw`
-    (pitched 30° down), 320 x 240 with a 69° horizontal field of view, taken at time `t`."""
+    """What `CloseViews` reads of a stored observation: a camera at (x, y) 1 m up, looking along `yaw` (pitched 30°
+    down), 320 x 240 with a 69° horizontal field of view, taken at time `t`."""
 
-    def __init__(self, x: float, y: float, yaw: float, t: float) -> None:
+    def __init__(self, obs_id: int, x: float, y: float, yaw: float, t: float) -> None:
         pitch = math.radians(30.0)
         forward = np.array([math.cos(yaw) * math.cos(pitch), math.sin(yaw) * math.cos(pitch), -math.sin(pitch)])
         right = np.array([math.sin(yaw), -math.cos(yaw), 0.0])
+        self.obs_id = obs_id
         self.pose = np.eye(4)
         self.pose[:3, 0], self.pose[:3, 1], self.pose[:3, 2] = right, np.cross(forward, right), forward
         self.pose[:3, 3] = (x, y, 1.0)
@@ -445,19 +447,27 @@ class _Frame:
         self.timestamp = t
 
 
-def test_a_search_counts_a_table_as_seen_since_the_target_went_only_from_a_close_view() -> None:
-    # A 6 x 6 m known room at 0.1 m, everything last seen at t = 20 s; the target went at t = 10 s. Since then one
-    # frame looked east from (0.5, 3) (a table 1.5 m ahead, one 3.5 m ahead), one looked north from (5, 0.5).
+def test_a_search_counts_a_table_top_as_looked_at_only_from_a_close_view() -> None:
+    # A 6 x 6 m known room at 0.1 m whose every cell is a table top, all last seen at t = 20 s. The target went
+    # at t = 10 s. Frames: one before that, by (3, 3) looking east; since then, one looking east from (0.5, 3) (a
+    # cell 1.5 m ahead, one 3.5 m ahead) and one looking north from (5, 0.5).
     grids = make_grids(np.zeros((60, 60), bool))
     last_seen = np.full((60, 60), 20.0)
     last_seen[:, 59] = np.nan  # never seen
-    frames = [_Frame(0.5, 3.0, 0.0, 15.0), _Frame(5.0, 0.5, math.pi / 2, 18.0), _Frame(3.0, 3.0, 0.0, 5.0)]
-    seen = closely_seen_last(last_seen, grids, frames, since=10.0, radius=2.0)
-    stale = unseen_since(seen, 10.0)
-    assert stale[20, 30] == 0.0  # (2.05, 3.05): 1.5 m ahead of the first camera
+    tops = np.ones((60, 60), bool)
+    views = CloseViews(grids.axes, 0.1, radius=2.0)
+    assert views.update([_Frame(0, 3.0, 3.0, 0.0, 5.0)]) == 1
+    frames = [_Frame(0, 3.0, 3.0, 0.0, 5.0), _Frame(1, 0.5, 3.0, 0.0, 15.0), _Frame(2, 5.0, 0.5, math.pi / 2, 18.0)]
+    assert views.update(frames) == 2  # only the frames it has not read
+    stale = search_staleness(last_seen, views.on(grids), 10.0, tops)
+    assert stale[20, 30] == 0.0  # (2.05, 3.05): 1.5 m ahead of the second camera
     assert stale[40, 30] == 1.0  # (4.05, 3.05): 3.5 m ahead, too far for a small object
-    assert stale[50, 20] == 0.0  # (5.05, 2.05): 1.5 m ahead of the second camera
-    assert stale[30, 5] == 1.0  # (3.05, 0.55): 2 m to the side of the second camera, out of its view
-    assert stale[35, 30] == 1.0  # close to the third frame, which came before the target went
+    assert stale[50, 20] == 0.0  # (5.05, 2.05): 1.5 m ahead of the third camera
+    assert stale[30, 5] == 1.0  # (3.05, 0.55): 2 m to the side of the third camera, out of its view
+    assert stale[35, 30] == 1.0  # close to the first frame, which came before the target went
     assert np.isnan(stale[10, 59])
-    assert seen[20, 30] == 20.0 and seen[40, 30] < 10.0  # a close view keeps the memory's own time
+    # a target never seen: a close look at any time counts, the first frame's too
+    never = search_staleness(last_seen, views.on(grids), -np.inf, tops)
+    assert never[35, 30] == 0.0 and never[40, 30] == 0.0 and never[30, 5] == 1.0
+    # the record does not depend on the memory's history: frames pruned since are still counted
+    assert views.update([]) == 0 and search_staleness(last_seen, views.on(grids), -np.inf, tops)[35, 30] == 0.0

@@ -1,10 +1,11 @@
 """Revisit on the simulator: once no frontier is left, looking again where the memory is oldest finds an object a
 human put on a table the robot had mapped empty.
 
-The paper's exploration heads only for frontiers; a target moved onto furniture seen before lies on none, and the
-memory's features at that table are of the empty table. Revisit (our addition, docs/skills.md) drives to the
-stalest place in reach and looks around. The scene is test_explore's two rooms, with its small camera and fast
-look-around; ground truth is read only to move the mug (the human) and to check what happened.
+The paper's exploration heads only for frontiers (`search_tops` off); a target moved onto furniture seen before
+lies on none, and the memory's features at that table are of the empty table. Revisit (our addition,
+docs/skills.md) drives to the stalest place in reach and looks around. The scene is test_explore's two rooms,
+with its small camera and fast look-around; ground truth is read only to move the mug (the human) and to check
+what happened.
 """
 
 from __future__ import annotations
@@ -43,8 +44,9 @@ FIND_AGAIN = (
 def test_a_mug_moved_onto_a_table_mapped_before_is_found_by_looking_again_where_the_memory_is_oldest(
     tmp_path: Path,
 ) -> None:
-    # Given both rooms explored until no frontier is left
-    session = _session(tmp_path, "two_rooms", TWO_ROOMS)
+    # Given both rooms explored by the paper's frontier score until no frontier is left (`search_tops` off: the
+    # search's own table-top goals would look at the lower room's table last)
+    session = _session(tmp_path, "two_rooms", TWO_ROOMS, search_tops=False)
     explored = tick_leaf(EXPLORE_ALL, session, budget_s=300)
     assert explored.outputs["why"] == "no_frontier", explored.message
     # and the human moving the blue mug from its table in the upper room to the lower room's, out of view
