@@ -46,7 +46,9 @@ class NavigationConfig:
         focus_sweep: the width of Reacquire's focused sweep around the cached target (deg).
         search_tops: Explore searches for a target never seen as for a moved one (our addition,
             `skills.navigation.search`): frontiers and the table tops not yet looked at from within 2 m, ranked by
-            what a look shows per second; False: the paper's frontier score alone until the target goes.
+            what a look shows per second; False (the default): the paper's frontier score until the target goes.
+            Off because it measured worse: 6/17 against 8/17 on the navigation benchmark's first 17 trials
+            (S2 1/5 against 3/5, S3 1/5 against 2/5; S1 4/5 against 3/5).
     """
 
     min_goal_distance: float = 0.85
@@ -73,7 +75,7 @@ class NavigationConfig:
     arrival_distance: float = 1.0
     explore_goals: int = 3
     focus_sweep: float = 120.0
-    search_tops: bool = True
+    search_tops: bool = False
 
 
 @dataclass(frozen=True)

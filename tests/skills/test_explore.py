@@ -65,7 +65,7 @@ FIND = (
 )
 
 
-def _session(tmp_path: Path, name: str, text: str, search_tops: bool = True) -> SimSession:
+def _session(tmp_path: Path, name: str, text: str, search_tops: bool = False) -> SimSession:
     path = tmp_path / f"{name}.yaml"
     path.write_text(text)
     config = DreamConfig(navigation=NavigationConfig(look_speed=1.0, search_tops=search_tops))
@@ -80,9 +80,11 @@ def _crosses_wall(a: tuple[float, float], b: tuple[float, float], wall_y: float,
     return 0.0 <= x <= wall_x1
 
 
-def test_exploration_finds_a_mug_in_the_room_behind_the_wall(tmp_path: Path) -> None:
-    # Given the robot in the lower room, the blue mug on a table in the upper one, behind the wall
-    session = _session(tmp_path, "two_rooms", TWO_ROOMS)
+@pytest.mark.parametrize("search_tops", [False, True], ids=["frontier_score", "search_tops"])
+def test_exploration_finds_a_mug_in_the_room_behind_the_wall(tmp_path: Path, search_tops: bool) -> None:
+    # Given the robot in the lower room, the blue mug on a table in the upper one, behind the wall (explored by
+    # the paper's frontier score, or searched like a moved target: frontiers and table tops not seen from close)
+    session = _session(tmp_path, "two_rooms", TWO_ROOMS, search_tops=search_tops)
     start = true_base_pose(session)
     mug = true_position(session, "blue mug")
     assert _crosses_wall((start.x, start.y), mug[:2], 3.2, 2.7), "the mug must be hidden from the start"
