@@ -183,12 +183,13 @@ class Maps2D:
         slots = voxels.slots
         pos = voxels.positions(slots).astype(np.float64)
         old = self.retained.positions.astype(np.float64) if self.retained is not None else np.zeros((0, 3))
-        heights_abs = np.concatenate([pos, old]) @ self.up
+        points = np.concatenate([pos, old])
+        heights_abs = points @ self.up
         if self.config.floor_height is not None:
             floor = float(self.config.floor_height)
         else:
             floor = float(np.percentile(heights_abs, 2.0)) if heights_abs.size else 0.0
-        plane = np.concatenate([pos, old]) @ self.axes.T
+        plane = points @ self.axes.T
         if plane.size:
             lo = np.floor(plane.min(axis=0) / cs) * cs - cs
             hi = np.floor(plane.max(axis=0) / cs) * cs + 2 * cs

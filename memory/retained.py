@@ -59,14 +59,12 @@ class RetainedGeometry:
         """
         slots = voxels.slots
         positions = voxels.positions(slots).astype(np.float32)
+        times = voxels.times(slots).astype(np.float64)
         keep = ~np.isin(voxels.image_ids(slots), np.asarray(rebuilt_ids, np.int64))
-        if len(self):
-            older = ~np.isin(self._columns(self.positions), self._columns(positions))
-            self.positions = np.concatenate([self.positions[older], positions[keep]])
-            self.times = np.concatenate([self.times[older], voxels.times(slots)[keep].astype(np.float64)])
-        else:
-            self.positions = positions[keep]
-            self.times = voxels.times(slots)[keep].astype(np.float64)
+        # older entries in columns the voxels occupy now are superseded by what the memory saw since
+        older = ~np.isin(self._columns(self.positions), self._columns(positions))
+        self.positions = np.concatenate([self.positions[older], positions[keep]])
+        self.times = np.concatenate([self.times[older], times[keep]])
         self.version += 1
         return int(keep.sum())
 

@@ -28,10 +28,11 @@ leaf drives to the reachable cell nearest to the nearest of them and looks aroun
 fresh frames can open the doorway; a frontier still unknown after its look is not chosen again soon.
 
 For a target known to have moved (the `target` port holds one with rejected places: Navigate found it gone), the
-candidates are the frontier goals and also the known places from which tops of things unseen since the target was
-last seen lie within view (`revisit_goals` on `unseen_since` of the memory's last-seen map, over the support cells
-of its 2D maps, `memory.maps2d.GridMaps.support`: a human put it down out of view, on a table the robot has not
-looked at since). Both kinds are ranked by what a look would show per second of getting there and looking
+candidates are the frontier goals and also the known places from which tops of things not looked at from close
+since the target was last seen lie within view (`revisit_goals` on `close_views.search_staleness`, over the support
+cells of its 2D maps, `memory.maps2d.GridMaps.support`: a human put it down out of view, on a table the robot has
+not looked at from within 2 m since; with `search_tops`, a target never seen is searched for the same way). Both
+kinds are ranked by what a look would show per second of getting there and looking
 (`skills.navigation.search`: a greedy coverage order; a frontier's unknown cells count at the known map's density
 of support cells), and a run to a known place succeeds after its look, at the table-top pitch only, whatever it
 added to the map (our addition).
@@ -500,8 +501,7 @@ class Explore(SkillLeaf):
         ring = (self.nav.blind_radius, LOOK_RANGE_M)
         if self.lost_since is None and not self.nav.search_tops:
             return look_points(grids, base_xy, ring)
-        stale = self._staleness(grids)
-        return look_points(grids, base_xy, ring, last_seen=np.where(stale == 1.0, -np.inf, 0.0), since=-1.0)
+        return look_points(grids, base_xy, ring, staleness=self._staleness(grids))
 
     def _staleness(self, grids: GridMaps) -> np.ndarray:
         """The search's staleness map on `grids` (`search_staleness`): the support cells not looked at from close

@@ -139,29 +139,25 @@ def look_points(
     grids: GridMaps,
     base_xy: tuple[float, float],
     ring: tuple[float, float],
-    last_seen: np.ndarray | None = None,
-    since: float | None = None,
-    where: np.ndarray | None = None,
+    staleness: np.ndarray | None = None,
 ) -> np.ndarray:
     """(k, 2) floor points from `ring[0]` to `ring[1]` metres around the base that a look there should see: the
     unknown cells (the grid grown with unknown cells around the base, which may stand near its edge) and, with
-    `last_seen` and `since`, the cells last seen before `since` (a moved target may be there now).
+    `staleness`, the cells worth seeing again (a moved target may be there now).
 
     Args:
         grids: the memory's 2D maps.
         base_xy: the base's (x, y).
         ring: the inner radius (the floor hidden under the camera) and the look's range (m).
-        last_seen: per cell of `grids`, the latest time anything in it was seen (NaN: never).
-        since: robot time (s) before which a cell counts as unseen since.
-        where: (ni, nj) bool on `grids`: only these cells count as unseen since (e.g. `GridMaps.support`).
+        staleness: per cell of `grids`, 1 where worth seeing again, 0 or NaN where not (e.g.
+            `close_views.search_staleness`).
     """
     near, far = ring
     grown = padded(grids, np.array([base_xy]), far)
     unknown = np.argwhere(np.asarray(grown.unknown, bool))
     points = [grown.to_world(unknown)[:, :2]] if len(unknown) else []
-    if last_seen is not None and since is not None:
-        unseen = np.nan_to_num(unseen_since(last_seen, since), nan=0.0) > 0.5
-        stale = np.argwhere(unseen if where is None else unseen & where)
+    if staleness is not None:
+        stale = np.argwhere(np.nan_to_num(staleness, nan=0.0) > 0.5)
         if len(stale):
             points.append(grids.to_world(stale)[:, :2])
     if not points:
