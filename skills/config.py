@@ -49,6 +49,11 @@ class NavigationConfig:
             what a look shows per second; False (the default): the paper's frontier score until the target goes.
             Off because it measured worse: 6/17 against 8/17 on the navigation benchmark's first 17 trials
             (S2 1/5 against 3/5, S3 1/5 against 2/5; S1 4/5 against 3/5).
+        frontier_gain: rank frontier goals by their score times the unknown floor a look from there would see per
+            second of getting there and looking (our addition, `skills.navigation.gain`); False (the default): by
+            score less `distance_weight` per metre of path. Off because it measured worse: 7/20 against 8/20 on
+            the navigation benchmark (S3 0/5 against 2/5, S4 1/5 against 0/5, S1 and S2 3/5 both); with the
+            cut-short look fixed too, S1 4/5, S2 1/5, S3 0/4 on a run stopped after 14 trials.
     """
 
     min_goal_distance: float = 0.85
@@ -76,6 +81,7 @@ class NavigationConfig:
     explore_goals: int = 3
     focus_sweep: float = 120.0
     search_tops: bool = False
+    frontier_gain: bool = False
 
 
 @dataclass(frozen=True)

@@ -125,6 +125,9 @@ SECTOR_COVERAGE = 0.9
 """The look turns only through the narrowest sector that holds this share of those cells (a full turn when that
 is 270° or more): behind a base that just drove in there is usually nothing left to see."""
 
+CUT_SHORT_RADIUS = 0.3
+"""A base this close (m) to where a look met furniture does not look around there first: it drives to a goal."""
+
 MAX_BLOCKS = 3
 """Contacts or stalls in one run before the leaf gives up as ``blocked``."""
 
@@ -168,6 +171,8 @@ class Explore(SkillLeaf):
         self.sweep: Sweep | None = None
         #: Where the base touched what the map did not show, kept across runs (`PlanningMap.contacts`).
         self.contacts: list[tuple[float, float]] = []
+        #: Where a look met furniture, newest last (kept across runs; see `_look_first`).
+        self.cut_short: list[tuple[float, float]] = []
         #: Where the camera looked from close, kept across runs (`skills.navigation.close_views`).
         self.close_views: CloseViews | None = None
 
@@ -247,8 +252,12 @@ class Explore(SkillLeaf):
         return int((~np.asarray(grids.unknown, bool)).sum()) if len(self.memory) else 0
 
     def _look_first(self) -> bool:
-        """Whether to look around where the base stands before choosing a goal."""
-        return not self._map_around_base()
+        """Whether to look around where the base stands before choosing a goal: not where a look was cut short by
+        furniture (turning there meets it again at once, and a retrying tree spent its 30 tries in 5 s on S2 #0)."""
+        if self._map_around_base():
+            return False
+        pose = self.motion.pose()
+        return not any(math.dist((pose.x, pose.y), xy) < CUT_SHORT_RADIUS for xy in self.cut_short)
 
     def _map_around_base(self) -> bool:
         """Whether the memory knows a good part (`KNOWN_AROUND`) of the ring from `blind_radius` to
@@ -480,6 +489,9 @@ class Explore(SkillLeaf):
             self.stats["blocked"] += 1
             self.robot.base.stop()
             self.feedback(f"the look was cut short: {stop.reason}")
+            pose = self.motion.pose()
+            self.cut_short.append((pose.x, pose.y))
+            del self.cut_short[:-REMEMBERED_FAILURES]
             return True
 
     def _look_phases(self) -> list[SweepPhase]:

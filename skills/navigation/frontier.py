@@ -33,6 +33,7 @@ from memory.maps2d import GridMaps
 from skills.config import NavigationConfig
 from skills.navigation.astar import UNREACHED, SearchTree, UnreachableError, search_from
 from skills.navigation.costmap import CARDINAL_COST, DIAGONAL_COST, Costmap
+from skills.navigation.gain import gain_rate, visible_unknown
 from skills.navigation.planner import padded
 
 MIN_FRONTIER_RUN = 10
@@ -63,6 +64,8 @@ class FrontierGoal:
         beyond: for a known cell on the way to a frontier the map does not connect yet (`unreached_frontiers`),
             that frontier's (x, y); None for a goal that is itself the place to look from.
         revisit: a known place to look again from (`revisit_goals`), not a frontier cell.
+        gain: for a frontier ranked by its gain (`NavigationConfig.frontier_gain`), the unknown floor a look from
+            it would see (m², `skills.navigation.gain.visible_unknown`); 0 otherwise.
     """
 
     cell: tuple[int, int]
@@ -74,6 +77,7 @@ class FrontierGoal:
     value: float = 0.0
     beyond: tuple[float, float] | None = None
     revisit: bool = False
+    gain: float = 0.0
 
     @property
     def approach(self) -> bool:
@@ -312,7 +316,9 @@ def _ranked(
     revisit: bool = False,
 ) -> list[FrontierGoal]:
     """The reached candidate `cells` as goals, best value first: those at least d_e from the base when there are
-    any (F_t), else all (G_t), ranked by score less `distance_weight` per metre of path."""
+    any (F_t), else all (G_t), ranked by score less `distance_weight` per metre of path; with `frontier_gain`
+    (frontiers only), by score times the unknown floor a look from there would see per second of getting there
+    and looking (`skills.navigation.gain`)."""
     xy = costmap.world_of(cells)
     far = np.linalg.norm(xy - np.asarray(base_xy, np.float64), axis=1) >= config.min_goal_distance
     keep = far if far.any() else np.ones(len(cells), bool)
@@ -320,7 +326,12 @@ def _ranked(
     cell_scores = scores[cells[:, 0], cells[:, 1]]
     cell_costs = costs[cells[:, 0], cells[:, 1]]
     path_m = cell_costs / float(CARDINAL_COST * costmap.base_cost) * costmap.grids.cell_size
-    values = cell_scores - config.distance_weight * path_m
+    gains = np.zeros(len(cells))
+    if config.frontier_gain and not revisit:
+        gains = visible_unknown(costmap, cells)
+        values = cell_scores * gain_rate(gains, path_m)
+    else:
+        values = cell_scores - config.distance_weight * path_m
     # Best value first; among equal values the nearer frontier.
     order = np.lexsort((cell_costs, -values))
     return [
@@ -333,6 +344,7 @@ def _ranked(
             float(path_m[k]),
             float(values[k]),
             revisit=revisit,
+            gain=float(gains[k]),
         )
         for k in order
     ]

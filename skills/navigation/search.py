@@ -30,15 +30,8 @@ from skills.navigation.frontier import (
     revisit_goals,
     stale_counts,
 )
+from skills.navigation.gain import LOOK_TIME_S, SEARCH_SPEED_M_S, gain_rate
 from skills.navigation.planner import on_grid
-
-SEARCH_SPEED_M_S = 0.3
-"""The base's mean speed along a search path (m/s): cruise speed less the slowing near furniture and the turns
-(a benchmark trial drives about 45 m in 300 s, looks included)."""
-
-LOOK_TIME_S = 10.0
-"""What a look at a goal costs (s): a sector at 0.5 rad/s with the tilt and the turn to its edge."""
-
 
 MIN_SUPPORT_CELLS = 20
 """A known place is worth looking at again when at least this many support cells (5 cm) in its view are unseen
@@ -138,8 +131,7 @@ def ranked_by_gain(
     for goal in goals:
         i, j = goal.cell
         gain = float(old[i, j]) if goal.revisit else density * float(hidden[i, j])
-        rate = gain / (goal.path_m / speed + look_s)
-        ranked.append(replace(goal, value=rate))
+        ranked.append(replace(goal, value=float(gain_rate(np.array(gain), np.array(goal.path_m), speed, look_s))))
     return sorted(ranked, key=lambda goal: (-goal.value, goal.path_cost))
 
 
@@ -169,9 +161,7 @@ def looked_near(
 
 
 __all__ = [
-    "LOOK_TIME_S",
     "MIN_SUPPORT_CELLS",
-    "SEARCH_SPEED_M_S",
     "looked_near",
     "ranked_by_gain",
     "search_goals",

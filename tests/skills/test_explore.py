@@ -59,6 +59,20 @@ objects:
 human: {target: cup, mode: never}
 """
 
+AGAINST_THE_WALL = """\
+name: against_the_wall
+description: "a 4 x 4 m room; the base starts 0.15 m from the west wall, too near to turn in place"
+size: [4, 4]
+start: [0.40, 2.0, 90]
+walls: []
+furniture:
+  - {name: table_1, type: table, size: [0.8, 0.6, 0.75], pose: [3.2, 3.4, 0]}
+containers: []
+objects:
+  - {name: cup, shape: cylinder, size: [0.07, 0.09], colour: white, on: table_1, at: [3.2, 3.4]}
+human: {target: cup, mode: never}
+"""
+
 FIND = (
     '<RetryUntilSuccessful num_attempts="8"><Sequence><Explore query="{q}" target="{t}"/>'
     '<Localize query="{q}" target="{t}"/></Sequence></RetryUntilSuccessful>'
@@ -141,6 +155,24 @@ def test_exploration_ends_with_no_frontier_once_the_closed_room_is_seen(tmp_path
     assert isinstance(explore, Explore)
     assert explore.stats["no_frontier"] == 1
     assert explore.stats["blocked"] == 0
+
+
+def test_a_look_that_meets_the_wall_where_the_base_stands_is_not_tried_there_again(tmp_path: Path) -> None:
+    # Given the robot so near a wall that its first turn in place meets it
+    session = _session(tmp_path, "against_the_wall", AGAINST_THE_WALL)
+    tree = '<Repeat num_cycles="2"><Explore query="cup" error_code="{why}"/></Repeat>'
+    # When it explores twice
+    run = tick_leaf(tree, session, budget_s=90)
+    # Then the look where it stands is cut short once, and the second run drives off to a frontier and looks there
+    # (before, it looked where the base stood again, met the wall at once and failed with nothing new: on S2 a
+    # retrying tree spent its 30 tries so in 5 s)
+    assert run.status == "SUCCESS", run.message
+    explore = run.leaf
+    assert isinstance(explore, Explore)
+    assert len(explore.cut_short) == 1, explore.cut_short
+    assert explore.stats["goals"] >= 1, explore.stats
+    assert run.robot_time_s > 5.0
+    assert true_base_pose(session).x > 0.8, "the base should have left the wall"
 
 
 def test_the_value_maps_are_placed_on_the_larger_planning_grid() -> None:

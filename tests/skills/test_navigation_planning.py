@@ -239,6 +239,7 @@ def frontier_scene() -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_frontier_goals_prefer_cells_at_least_d_e_away_and_rank_by_score() -> None:
+    # The paper's ranking, by score less the path's length (the gain's ranking: test_frontier_gain.py).
     obstacle, unknown = frontier_scene()
     costmap = costmap_of(obstacle, unknown)
     recency = np.where(unknown, np.nan, 0.1)
@@ -246,7 +247,7 @@ def test_frontier_goals_prefer_cells_at_least_d_e_away_and_rank_by_score() -> No
     semantic[27:30, 29:32] = 0.9  # promising, but right in front of the base
     semantic[27:30, 50:53] = 0.6  # promising and far
     base = (2.55, 3.05)
-    config = NavigationConfig()
+    config = NavigationConfig(frontier_gain=False)
     goals = explore_goals(costmap, base, recency, semantic, config)
 
     assert goals and all(g.far for g in goals)
@@ -273,12 +274,12 @@ def test_among_nearly_equal_scores_the_nearer_frontier_wins_and_a_clearly_better
     base = (1.0, 1.0)
     flat = np.where(unknown, np.nan, 0.60)
     flat[27:30, 50:53] = 0.61  # a hundredth better, far away
-    goals = explore_goals(costmap, base, flat, flat, NavigationConfig())
+    goals = explore_goals(costmap, base, flat, flat, NavigationConfig(frontier_gain=False))
     far_patch = [g for g in goals if 47 <= g.cell[1] <= 55 and g.cell[0] >= 27]
     assert far_patch and goals[0].path_m < far_patch[0].path_m - 1.0
     better = flat.copy()
     better[27:30, 50:53] = 0.9
-    goals = explore_goals(costmap, base, better, better, NavigationConfig())
+    goals = explore_goals(costmap, base, better, better, NavigationConfig(frontier_gain=False))
     assert 47 <= goals[0].cell[1] <= 55
 
 
