@@ -46,7 +46,8 @@ does not count.
 FAILURE reasons: ``no_frontier`` (no reachable frontier is left: the reachable world is explored, or every
 frontier failed before), ``nothing_new`` (the run ended without the known area growing), ``blocked`` (contacts
 three times in one run), ``unreachable`` (the base itself is off the map). Goals that failed (unreachable or
-blocked) are remembered across runs of the node, so a retrying tree does not pick them again at once.
+blocked) are remembered across runs of the node (`skills.navigation.goal_record`), so a retrying tree does not
+pick them again at once.
 """
 
 from __future__ import annotations
@@ -76,18 +77,13 @@ from skills.navigation.frontier import (
     look_points,
     unreached_frontiers,
 )
+from skills.navigation.goal_record import GoalRecord
 from skills.navigation.horizon import truncate_path
 from skills.navigation.planner import PLAN_CELL_SIZE, PlanningMap, on_grid
-from skills.navigation.search import looked_near, search_goals, support_of
+from skills.navigation.search import search_goals, support_of
 from skills.observe import FrameWatch
 from skills.sweep import Sweep, SweepPhase, covering_sector, look_around_phases, sector_look_phases, table_top_look
 from skills.target import Target
-
-EXCLUSION_RADIUS = 0.5
-"""A frontier this close (m) to a goal that failed is not chosen while that goal is remembered."""
-
-REMEMBERED_FAILURES = 12
-"""How many failed goals the node remembers (the oldest is forgotten first)."""
 
 REPLAN_AHEAD = 0.3
 """Replan when this little (m) is left of a truncated path, so the base does not stop at each horizon."""
@@ -106,14 +102,6 @@ KNOWN_AROUND = 0.4
 """The part of that ring that must be known; less means a fresh start, and the leaf looks around first (a forward
 view alone knows a sixth of it, a look-around most of it)."""
 
-LOOKED_RADIUS = 1.0
-"""A frontier this close (m) to a place the node looked around from is not a goal: the look sees the floor from
-0.5 to 2.6 m around the base, so what it left unknown this near is hidden from that side. (1.5 m also dropped
-the frontier beyond a narrow door seen at a slant, measured on S4.)"""
-
-REMEMBERED_LOOKS = 60
-"""How many look-around places the node remembers."""
-
 MAX_APPROACH_TRIES = 5
 """Unreached frontiers (at least 1 m apart, nearest first) tried for an approach goal before giving up."""
 
@@ -124,9 +112,6 @@ LOOK_RANGE_M = 3.0
 SECTOR_COVERAGE = 0.9
 """The look turns only through the narrowest sector that holds this share of those cells (a full turn when that
 is 270° or more): behind a base that just drove in there is usually nothing left to see."""
-
-CUT_SHORT_RADIUS = 0.3
-"""A base this close (m) to where a look met furniture does not look around there first: it drives to a goal."""
 
 MAX_BLOCKS = 3
 """Contacts or stalls in one run before the leaf gives up as ``blocked``."""
@@ -164,15 +149,11 @@ class Explore(SkillLeaf):
         self.stats["tight_turns"] = 0  # horizons whose headings could not be joined up (`heading_profile`)
         self.stats["sightings"] = 0  # runs that ended because a frame showed the query
         self.stats["sector_looks"] = 0  # looks at a goal that turned through a sector only
-        #: Goals that failed, newest last: a frontier near one is not chosen (kept across runs of the node).
-        self.failed_goals: list[tuple[float, float]] = []
-        #: Where this node looked around, newest last (kept across runs; see `_looked_at`).
-        self.looked_from: list[tuple[float, float, float]] = []  # (x, y, robot time)
+        #: Goals that failed, places looked around from, looks that met furniture (kept across runs of the node).
+        self.record = GoalRecord()
         self.sweep: Sweep | None = None
         #: Where the base touched what the map did not show, kept across runs (`PlanningMap.contacts`).
         self.contacts: list[tuple[float, float]] = []
-        #: Where a look met furniture, newest last (kept across runs; see `_look_first`).
-        self.cut_short: list[tuple[float, float]] = []
         #: Where the camera looked from close, kept across runs (`skills.navigation.close_views`).
         self.close_views: CloseViews | None = None
 
@@ -211,8 +192,7 @@ class Explore(SkillLeaf):
         if self.sweep is not None:
             if self._sweep_step():
                 pose = self.motion.pose()
-                self.looked_from.append((pose.x, pose.y, self.now()))
-                del self.looked_from[:-REMEMBERED_LOOKS]
+                self.record.remember_look(pose.x, pose.y, self.now())
                 return self._finish()
             where = f"at {self.GOAL} {self.goals_this_run}" if self.goals_this_run else "where the base stands"
             self.feedback(f"{where}: {self.sweep.describe()}")
@@ -257,7 +237,7 @@ class Explore(SkillLeaf):
         if self._map_around_base():
             return False
         pose = self.motion.pose()
-        return not any(math.dist((pose.x, pose.y), xy) < CUT_SHORT_RADIUS for xy in self.cut_short)
+        return not self.record.cut_short_near((pose.x, pose.y))
 
     def _map_around_base(self) -> bool:
         """Whether the memory knows a good part (`KNOWN_AROUND`) of the ring from `blind_radius` to
@@ -269,13 +249,6 @@ class Explore(SkillLeaf):
         pose = self.motion.pose()
         grids = self.memory.grid_maps(PLAN_CELL_SIZE)
         return known_share(grids, (pose.x, pose.y), (self.nav.blind_radius, AROUND_RADIUS)) >= KNOWN_AROUND
-
-    def _excluded(self, xy: tuple[float, float]) -> bool:
-        return any(math.dist(xy, bad) < EXCLUSION_RADIUS for bad in self.failed_goals)
-
-    def _remember_failure(self, xy: tuple[float, float]) -> None:
-        self.failed_goals.append(xy)
-        del self.failed_goals[:-REMEMBERED_FAILURES]
 
     def _candidates(self) -> list[FrontierGoal]:
         """The frontier goals, best first, away from the goals that failed.
@@ -297,7 +270,7 @@ class Explore(SkillLeaf):
                 self.stats[self.NONE_LEFT] += 1
                 self.fail(self.NONE_LEFT, f"nothing left to {self.VERB}: {error}")
             self.fail("unreachable", f"cannot plan from the base: {error}")
-        fresh = [goal for goal in goals if not self._excluded(goal.xy)]
+        fresh = [goal for goal in goals if not self.record.excluded(goal.xy)]
         open_goals = [goal for goal, near in zip(fresh, self._looked_at(fresh), strict=True) if not near]
         if not open_goals:
             approach = self._approach_goal(costmap, search)
@@ -305,7 +278,7 @@ class Explore(SkillLeaf):
                 return [approach]
             if not fresh:
                 # Every reachable goal lies near a goal that failed: forget them, so a later run tries again.
-                self.failed_goals.clear()
+                self.record.forget_failures()
             self.stats[self.NONE_LEFT] += 1
             self.fail(
                 self.NONE_LEFT,
@@ -316,7 +289,7 @@ class Explore(SkillLeaf):
 
     def _looked_at(self, goals: list[FrontierGoal]) -> np.ndarray:
         """(n,) bool: the goals near a place this node looked around from (`looked_near`)."""
-        return looked_near(goals, self.looked_from, LOOKED_RADIUS, self.lost_since)
+        return self.record.looked_near(goals, self.lost_since)
 
     def _approach_goal(self, costmap: Costmap, search: SearchTree) -> FrontierGoal | None:
         """With no frontier reachable but some on the map, the reachable cell nearest to one of the nearest of them
@@ -328,7 +301,7 @@ class Explore(SkillLeaf):
         tried: list[np.ndarray] = []
         for k in np.argsort(np.linalg.norm(unreached - base, axis=1)):
             xy = unreached[k]
-            if self._excluded((float(xy[0]), float(xy[1]))) or any(np.hypot(*(xy - t)) < 1.0 for t in tried):
+            if self.record.excluded((float(xy[0]), float(xy[1]))) or any(np.hypot(*(xy - t)) < 1.0 for t in tried):
                 continue
             if len(tried) >= MAX_APPROACH_TRIES:
                 break
@@ -376,7 +349,7 @@ class Explore(SkillLeaf):
                 path = plan_path(costmap, (pose.x, pose.y), goal.xy)
             except UnreachableError:
                 self.stats["unreachable"] += 1
-                self._remember_failure(goal.xy)
+                self.record.remember_failure(goal.xy)
                 continue
             self.goal, self.rank, self.candidates = goal, rank, len(goals)
             self.goals_this_run += 1
@@ -426,7 +399,7 @@ class Explore(SkillLeaf):
             path = plan_path(self.planner.costmap(pose), (pose.x, pose.y), self.goal.xy)
         except UnreachableError:
             self.stats["unreachable"] += 1
-            self._remember_failure(self.goal.xy)
+            self.record.remember_failure(self.goal.xy)
             self._choose_goal()
             return
         self._follow(path)
@@ -454,7 +427,7 @@ class Explore(SkillLeaf):
         point = self.motion.contact_point()
         if point is not None:  # the replan goes around it, in this run and the next
             self.planner.mark_contact(*point)
-        self._remember_failure(self.goal.xy)
+        self.record.remember_failure(self.goal.xy)
         if self.blocks >= MAX_BLOCKS:
             why = self.motion.blocked_reason
             self.fail("blocked", f"stopped {self.blocks} times on the way to {self.GOAL} goals ({why})")
@@ -490,8 +463,7 @@ class Explore(SkillLeaf):
             self.robot.base.stop()
             self.feedback(f"the look was cut short: {stop.reason}")
             pose = self.motion.pose()
-            self.cut_short.append((pose.x, pose.y))
-            del self.cut_short[:-REMEMBERED_FAILURES]
+            self.record.remember_cut_short((pose.x, pose.y))
             return True
 
     def _look_phases(self) -> list[SweepPhase]:
@@ -530,7 +502,7 @@ class Explore(SkillLeaf):
         if looked_for is not None and self._still_unknown(looked_for):
             # Looked at from next to it and still unknown (the floor behind a table's legs, under a shelf): the
             # camera cannot see it from where the base can stand, so it is not chosen again soon.
-            self._remember_failure(looked_for)
+            self.record.remember_failure(looked_for)
         if self._lost_place():
             self.feedback(f"looked again where the target may be now (score {self.goal.score:.2f})")
             return Status.SUCCESS  # a known place: what it refreshed counts, not what it added

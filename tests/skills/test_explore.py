@@ -169,7 +169,7 @@ def test_a_look_that_meets_the_wall_where_the_base_stands_is_not_tried_there_aga
     assert run.status == "SUCCESS", run.message
     explore = run.leaf
     assert isinstance(explore, Explore)
-    assert len(explore.cut_short) == 1, explore.cut_short
+    assert len(explore.record.cut_short) == 1, explore.record.cut_short
     assert explore.stats["goals"] >= 1, explore.stats
     assert run.robot_time_s > 5.0
     assert true_base_pose(session).x > 0.8, "the base should have left the wall"
