@@ -288,7 +288,7 @@ class Explore(SkillLeaf):
         return open_goals
 
     def _looked_at(self, goals: list[FrontierGoal]) -> np.ndarray:
-        """(n,) bool: the goals near a place this node looked around from (`looked_near`)."""
+        """(n,) bool: the goals near a place this node looked around from (`GoalRecord.looked_near`)."""
         return self.record.looked_near(goals, self.lost_since)
 
     def _approach_goal(self, costmap: Costmap, search: SearchTree) -> FrontierGoal | None:

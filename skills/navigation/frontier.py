@@ -128,17 +128,6 @@ def stale_counts(costmap: Costmap, staleness: np.ndarray, radius: float, level: 
     return disc_counts(costmap, observed, radius), disc_counts(costmap, stale, radius)
 
 
-def unseen_since(last_seen: np.ndarray, since: float) -> np.ndarray:
-    """A staleness map for `revisit_goals`: 1 where a cell was last seen before `since` (it may have changed since
-    then, out of view), 0 where it was seen since, NaN where never.
-
-    Args:
-        last_seen: per cell, the latest time anything in it was seen (`memory.maps2d.Maps2D.last_seen`).
-        since: robot time (s), e.g. when a target that has since gone was last seen where it was.
-    """
-    return np.where(np.isnan(last_seen), np.nan, (np.nan_to_num(last_seen, nan=0.0) < since).astype(np.float64))
-
-
 def look_points(
     grids: GridMaps,
     base_xy: tuple[float, float],
@@ -417,6 +406,5 @@ __all__ = [
     "revisit_goals",
     "stale_counts",
     "unreached_frontiers",
-    "unseen_since",
     "view_disc",
 ]

@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from skills.navigation.frontier import FrontierGoal
-from skills.navigation.search import looked_near
 
 EXCLUSION_RADIUS = 0.5
 """A frontier this close (m) to a goal that failed is not chosen while that goal is remembered."""
@@ -66,10 +65,24 @@ class GoalRecord:
         self.looks.append((x, y, time))
         del self.looks[:-REMEMBERED_LOOKS]
 
-    def looked_near(self, goals: list[FrontierGoal], lost_since: float | None) -> np.ndarray:
-        """(n,) bool: the goals within `LOOKED_RADIUS` of a place looked around from
-        (`skills.navigation.search.looked_near`, which counts only looks since `lost_since` for revisit goals)."""
-        return looked_near(goals, self.looks, LOOKED_RADIUS, lost_since)
+    def looked_near(self, goals: list[FrontierGoal], lost_since: float | None = None) -> np.ndarray:
+        """(n,) bool: the goals within `LOOKED_RADIUS` of a place looked around from.
+
+        A frontier that a full look from nearby left unknown cannot be seen from where the base can stand (the
+        floor behind a table, the strip at a wall's foot that depth misses at a grazing angle): driving there again
+        shows nothing. A revisit goal of a search for a target lost at `lost_since` counts as looked at only by a
+        look since then: what a look there left stale is hidden from there (behind a wall: the count is of cells,
+        not of lines of sight).
+        """
+        if not self.looks or not goals:
+            return np.zeros(len(goals), bool)
+        xy = np.array([goal.xy for goal in goals])
+        looks = np.array(self.looks)
+        gaps = np.linalg.norm(xy[:, None, :] - looks[None, :, :2], axis=2) < LOOKED_RADIUS
+        revisits = np.array([goal.revisit for goal in goals])
+        since = -np.inf if lost_since is None else lost_since
+        recent = looks[:, 2] >= since
+        return np.asarray(np.where(revisits, (gaps & recent[None, :]).any(axis=1), gaps.any(axis=1)))
 
     def remember_cut_short(self, xy: tuple[float, float]) -> None:
         """Record where a look met furniture."""

@@ -127,42 +127,14 @@ def ranked_by_gain(
     known = max(int((~unknown).sum()), 1)
     density = float((~np.isnan(staleness)).sum()) / known
     hidden = disc_counts(costmap, unknown, view_radius)
-    ranked = []
-    for goal in goals:
-        i, j = goal.cell
-        gain = float(old[i, j]) if goal.revisit else density * float(hidden[i, j])
-        ranked.append(replace(goal, value=float(gain_rate(np.array(gain), np.array(goal.path_m), speed, look_s))))
+    gains = np.array([old[goal.cell] if goal.revisit else density * hidden[goal.cell] for goal in goals], np.float64)
+    rates = gain_rate(gains, np.array([goal.path_m for goal in goals]), speed, look_s)
+    ranked = [replace(goal, value=float(rate)) for goal, rate in zip(goals, rates, strict=True)]
     return sorted(ranked, key=lambda goal: (-goal.value, goal.path_cost))
-
-
-def looked_near(
-    goals: list[FrontierGoal],
-    looked_from: list[tuple[float, float, float]],
-    radius: float,
-    lost_since: float | None = None,
-) -> np.ndarray:
-    """(n,) bool: the goals within `radius` of a place a look around was made from ((x, y, robot time) each).
-
-    A frontier that a full look from nearby left unknown cannot be seen from where the base can stand (the floor
-    behind a table, the strip at a wall's foot that depth misses at a grazing angle): driving there again shows
-    nothing. A revisit goal of a search for a target lost at `lost_since` counts as looked at only by a look since
-    then: what a look there left stale is hidden from there (behind a wall: the count is of cells, not of lines
-    of sight).
-    """
-    if not looked_from or not goals:
-        return np.zeros(len(goals), bool)
-    xy = np.array([goal.xy for goal in goals])
-    looks = np.array(looked_from)
-    gaps = np.linalg.norm(xy[:, None, :] - looks[None, :, :2], axis=2) < radius
-    revisits = np.array([goal.revisit for goal in goals])
-    since = -np.inf if lost_since is None else lost_since
-    recent = looks[:, 2] >= since
-    return np.asarray(np.where(revisits, (gaps & recent[None, :]).any(axis=1), gaps.any(axis=1)))
 
 
 __all__ = [
     "MIN_SUPPORT_CELLS",
-    "looked_near",
     "ranked_by_gain",
     "search_goals",
     "support_of",

@@ -28,7 +28,7 @@ from skills.navigation import (
 from skills.navigation.close_views import CloseViews, search_staleness
 from skills.navigation.costmap import Costmap
 from skills.navigation.docking import local_free
-from skills.navigation.frontier import FrontierGoal, known_share, unreached_frontiers, unseen_since
+from skills.navigation.frontier import FrontierGoal, known_share, unreached_frontiers
 from skills.navigation.planner import trail_corridor
 from skills.navigation.search import ranked_by_gain
 
@@ -352,7 +352,8 @@ def test_after_a_target_went_the_places_unseen_since_are_goals_to_look_again_fro
     last_seen = np.full((60, 60), 50.0)
     last_seen[:, 30:] = 20.0
     last_seen[0, 0] = np.nan  # a cell never seen
-    stale = unseen_since(last_seen, since=40.0)
+    # (a search's staleness with every cell counted as looked at from close whenever it was seen)
+    stale = search_staleness(last_seen, last_seen, 40.0, np.ones((60, 60), bool))
     # The staleness map says which cells may have changed out of view since then
     assert np.isnan(stale[0, 0])
     assert (stale[1:, :30] == 0.0).all() and (stale[:, 30:] == 1.0).all()
