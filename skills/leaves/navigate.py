@@ -50,7 +50,7 @@ from skills.leaf import SkillLeaf, config_port, target_port
 from skills.navigation.approach import ADJUSTMENTS, approach_path, base_stopped, pitch_towards
 from skills.navigation.astar import UnreachableError
 from skills.navigation.costmap import Costmap
-from skills.navigation.docking import docking_path, within_reach
+from skills.navigation.docking import DOCKING_MARGIN_M, docking_path, within_reach
 from skills.navigation.horizon import path_length, truncate_path
 from skills.navigation.planner import PlanningMap, trail_points_of
 from skills.observe import NewFrameLooks, Sighting, SightingVote, box_fully_visible, expected_in_view
@@ -86,6 +86,16 @@ wrist camera's horizontal half field of view)."""
 
 SEEN_HERE_M = 0.3
 """A target verified in a frame taken with the base this near (m) was in sight from where the base stands."""
+
+DOCK_TOLERANCE_M = 0.03
+"""The docking point counts as reached within this distance (m); the base's default 8 cm left S1 #2 of the
+benchmark 0.97 m from a pepper it had docked for at 0.9 m (chairs round its table left no nearer cell)."""
+
+MAX_CLOSER = 2
+"""At the docking point, times a run the base docks again nearer when the target, refined, lies within the arrival
+distance but beyond its `DOCKING_MARGIN_M` (the paper's 1 m is judged in truth, and the robot's estimates of the
+target and of itself are centimetres off: S1 #2 of the benchmark stopped 0.97 m from the pepper by its estimate,
+1.01 m in truth)."""
 
 MAX_CAMERA_YAW_DEG = 90.0
 """At the docking point, the arm turns the camera up to this far (deg) from the base's heading when the base's own
@@ -135,9 +145,8 @@ class Navigate(SkillLeaf):
         self.query = str(self.read("query")) or target.query
         self.cfg = self.navigation
         self.planning = PlanningMap(self.memory, self.cfg, contacts=self.contacts)
-        self.motion = BaseMotion(
-            self.robot.base, self.robot.slam, self.robot.clock, FollowConfig(cruise_speed=self.cfg.cruise_speed)
-        )
+        follow = FollowConfig(cruise_speed=self.cfg.cruise_speed, goal_tolerance=DOCK_TOLERANCE_M)
+        self.motion = BaseMotion(self.robot.base, self.robot.slam, self.robot.clock, follow)
         self.pitch: float | None = None
         self.yaw = 0.0
         self.settled_at = math.inf
@@ -150,6 +159,7 @@ class Navigate(SkillLeaf):
             self.bad_docks = []
         self.bad_docks_for = self.target.xy
         self.redocks = 0
+        self.closer = 0
         self.vote = SightingVote()
         self.looks = NewFrameLooks(self.memory, self.localizer)
         self.next_path_check = self.now() + PATH_CHECK_PERIOD_S
@@ -434,7 +444,7 @@ class Navigate(SkillLeaf):
             return Status.RUNNING
         self._accept(confirmed)
         to_target = self.target.distance_xy(self._base_xy())
-        if to_target > self.cfg.arrival_distance:
+        if to_target > self.cfg.arrival_distance or self._closer_dock(to_target):
             self.phase = "drive"
             self.vote.reset()
             self._replan(f"target refined to {to_target:.2f} m away")
@@ -442,6 +452,22 @@ class Navigate(SkillLeaf):
         if sighting.found is None or not self._fully_visible(sighting.found):
             return self._look_again("cut by the image border" if sighting.found is not None else "not in this frame")
         return self._arrived(to_target)
+
+    def _closer_dock(self, to_target: float) -> bool:
+        """Whether to dock again nearer (`MAX_CLOSER`): the refined target lies beyond the arrival distance less
+        `DOCKING_MARGIN_M`, and the map has a docking point for it away from the base (else the base verifies from
+        where it is)."""
+        if to_target <= self.cfg.arrival_distance - DOCKING_MARGIN_M or self.closer >= MAX_CLOSER:
+            return False
+        pose = self.motion.pose()
+        try:
+            path = docking_path(self.planning.costmap(pose), (pose.x, pose.y), self.target, self.cfg, self.bad_docks)
+        except UnreachableError:
+            return False
+        if math.dist(path[-1], (pose.x, pose.y)) <= DOCK_TOLERANCE_M:
+            return False  # the docking point is where the base stands
+        self.closer += 1
+        return True
 
     def _arrived(self, to_target: float) -> Status:
         if to_target > self.cfg.arrival_distance:

@@ -18,6 +18,7 @@ import pytest
 
 from dream_bt.testing.leaf import LeafRun, tick_leaf
 from dream_bt.testing.sim import sim_session, true_base_pose, true_position
+from drivers.interfaces import Pose2D
 from drivers.sim.geometry import Rect, pose_xyz_yaw
 from memory.maps2d import GridMaps
 from skills.config import NavigationConfig
@@ -286,3 +287,26 @@ def test_within_reach_the_base_verifies_from_where_it_saw_the_target_though_the_
     assert not leaf._in_reach_here(costmap, base)
     leaf.target = Target("cup", (1.97, 1.0, 0.8), image_id=7)  # 0.97 m: within the arrival distance, the last look
     assert leaf._in_reach_here(costmap, base)  # decides
+
+
+def test_a_target_refined_to_just_inside_the_arrival_distance_is_docked_at_again_nearer() -> None:
+    # The paper's 1 m is judged in truth, and the robot's estimates are centimetres off: at 0.95 m by its own
+    # estimate the base docks again (within 0.9 m), twice a run at most; at 0.85 m, or with no docking point on
+    # the map, it verifies from where it stands.
+    leaf = Navigate("navigate")
+    leaf.cfg = NavigationConfig()
+    leaf.bad_docks, leaf.closer = [], 0
+    leaf.motion = SimpleNamespace(pose=lambda: Pose2D(1.0, 1.5, 0.0))
+    open_floor = build_costmap(_open_grid(), half_width=0.25, footprint_margin=0.05)
+    leaf.planning = SimpleNamespace(costmap=lambda pose: open_floor)
+    leaf.target = Target("cup", (1.95, 1.5, 0.8))
+    assert not leaf._closer_dock(0.85)
+    assert leaf._closer_dock(0.95) and leaf._closer_dock(0.95)
+    assert not leaf._closer_dock(0.95)  # MAX_CLOSER
+    obstacle = np.ones((60, 60), bool)
+    obstacle[:20] = False  # the floor ends at x = 1 m: the base's centre gets no nearer than 1.2 m to the cup
+    wall = GridMaps.from_obstacles(obstacle, 0.05, obstacle_height=0.5)
+    walled = build_costmap(wall, half_width=0.25, footprint_margin=0.05)
+    leaf.motion = SimpleNamespace(pose=lambda: Pose2D(0.4, 1.5, 0.0))
+    leaf.planning, leaf.closer = SimpleNamespace(costmap=lambda pose: walled), 0
+    assert not leaf._closer_dock(0.95)
