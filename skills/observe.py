@@ -98,10 +98,22 @@ def expected_in_view(
     return bool(np.median(valid) >= z - occlusion_tolerance)
 
 
-def box_fully_visible(box: tuple[float, float, float, float], width: int, height: int, margin_px: float = 2.0) -> bool:
-    """Whether a detection box lies inside the image, off its borders (the object is not cut by the frame)."""
+BOX_SLACK = 0.1
+"""A detector's box is off by a few per cent of its size (the simulated one by 5 % a side, one sigma): a box counts
+as inside the image only this share of its size off the border. With 2 pixels alone, S3 #2 of the navigation
+benchmark took a bottle whose box ended 3 pixels above the image's lower edge for fully visible; the bottle itself
+reached the edge."""
+
+
+def box_fully_visible(
+    box: tuple[float, float, float, float], width: int, height: int, margin_px: float = 2.0, slack: float = BOX_SLACK
+) -> bool:
+    """Whether a detection box lies inside the image, off its borders by `margin_px` plus `slack` times its size
+    along that axis (the object is not cut by the frame, though its box is a little off)."""
     x0, y0, x1, y1 = box
-    return x0 >= margin_px and y0 >= margin_px and x1 <= width - margin_px and y1 <= height - margin_px
+    mx = margin_px + slack * max(x1 - x0, 0.0)
+    my = margin_px + slack * max(y1 - y0, 0.0)
+    return x0 >= mx and y0 >= my and x1 <= width - mx and y1 <= height - my
 
 
 def look_for(
@@ -285,7 +297,7 @@ class FrameWatch:
         image = self.memory.get_image(outcome.image_id)
         if image.depth is not None:
             height, width = image.depth.shape
-            if not box_fully_visible(outcome.box, width, height, margin_px=self.margin_fraction * width):
+            if not box_fully_visible(outcome.box, width, height, self.margin_fraction * width, slack=0.0):
                 return None
         return Target.from_localization(outcome, float(image.timestamp)).rejecting(*self.rejected)
 
@@ -302,6 +314,7 @@ class FrameWatch:
 
 
 __all__ = [
+    "BOX_SLACK",
     "FrameWatch",
     "NewFrameLooks",
     "Sighting",

@@ -67,3 +67,7 @@ def test_projection_and_the_image_border() -> None:
     assert (u, v, z) == (80.5, 60.5, 2.0)
     assert project(np.array([0.0, 0.0, -1.0]), pose, k) is None  # behind the camera
     assert box_fully_visible((10, 10, 50, 50), 160, 120) and not box_fully_visible((0, 10, 50, 50), 160, 120)
+    # S3 #2's bottle: its box (jittered, as a detector's is) ends 3 pixels above the lower edge, the bottle on it.
+    bottle = (205.9, 109.3, 248.4, 237.1)
+    assert not box_fully_visible(bottle, 320, 240) and box_fully_visible(bottle, 320, 240, slack=0.0)
+    assert box_fully_visible((205.9, 90.0, 248.4, 210.0), 320, 240)  # 12 % of its height above the edge
