@@ -194,15 +194,16 @@ def test_a_small_box_reads_its_own_pixels_and_an_object_beyond_the_depth_range_i
 def test_a_target_in_full_view_across_the_room_is_localized_beyond_the_memorys_depth_range(
     hash_encoder: HashTextEncoder,
 ) -> None:
-    # The memory integrates depth up to its 3 m only; the localizer back-projects a box up to 5 m, so a frame that
-    # shows the cup 4.2 m away (what a look across S1 gives) yields a target to drive to, not another search.
+    # The memory integrates depth up to its 3 m only; the localizer back-projects a box up to the sensor's 6 m, so
+    # a frame that shows the cup 4.2 m away (what a look across S1 gives) yields a target to drive to, not another
+    # search.
     mem = SpatialMemory(MemoryConfig(feature_dim=hash_encoder.dim, feature_dtype="float32", depth_stride=1))
     wall = hash_encoder.encode(["wall"])[0]
     grid = np.tile(wall, (H // 8, W // 8, 1)).astype(np.float32)
     depth = np.full((H, W), 4.2, np.float32)
     colour = np.full((H, W, 3), 120, np.uint8)
     mem.add_frame(colour, depth, K, np.eye(4), 0.0, FeatureMap(grid, (H, W)), is_keyframe=True, obs_id=0)
-    assert mem.config.max_depth == 3.0 and LocalizerConfig().max_depth == 5.0
+    assert mem.config.max_depth == 3.0 and LocalizerConfig().max_depth == 6.0
     found = HybridLocalizer(mem, hash_encoder, ScriptedDetector(), ScriptedVerifier()).localize_in_images("cup", [0])
     assert isinstance(found, LocalizationResult) and found.position[2] == pytest.approx(4.2)
     near_only = LocalizerConfig(max_depth=3.0)
