@@ -205,14 +205,19 @@ class Navigate(SkillLeaf):
         return Status.RUNNING
 
     # ------------------------------------------------------------------ planning
-    def _plan(self) -> None:
-        """Plan to the docking point and start following the horizon's waypoints."""
+    def _plan(self, docking: np.ndarray | None = None) -> None:
+        """Plan to the docking point (or follow `docking`, a path to it planned this tick) and start following the
+        horizon's waypoints."""
         pose = self.motion.pose()
         base_xy = (float(pose.x), float(pose.y))
         costmap = self.planning.costmap(pose)
         docked = True
         try:
-            path = docking_path(costmap, base_xy, self.target, self.cfg, self.bad_docks)
+            path = (
+                docking
+                if docking is not None
+                else docking_path(costmap, base_xy, self.target, self.cfg, self.bad_docks)
+            )
         except UnreachableError as error:
             # No docking cell on the map yet (the floor near the target unseen): drive nearer and re-sense.
             try:
@@ -268,10 +273,10 @@ class Navigate(SkillLeaf):
         if point is not None:
             self.planning.mark_contact(*point)
 
-    def _replan(self, why: str) -> None:
+    def _replan(self, why: str, docking: np.ndarray | None = None) -> None:
         self.stats["replans"] += 1
         self.feedback(f"replanning: {why}")
-        self._plan()
+        self._plan(docking)
 
     # ------------------------------------------------------------------ the camera
     def _aim(self, pitch: float, force: bool = False, yaw: float = 0.0) -> None:
@@ -444,30 +449,31 @@ class Navigate(SkillLeaf):
             return Status.RUNNING
         self._accept(confirmed)
         to_target = self.target.distance_xy(self._base_xy())
-        if to_target > self.cfg.arrival_distance or self._closer_dock(to_target):
+        closer = None if to_target > self.cfg.arrival_distance else self._closer_dock(to_target)
+        if to_target > self.cfg.arrival_distance or closer is not None:
             self.phase = "drive"
             self.vote.reset()
-            self._replan(f"target refined to {to_target:.2f} m away")
+            self._replan(f"target refined to {to_target:.2f} m away", closer)
             return Status.RUNNING
         if sighting.found is None or not self._fully_visible(sighting.found):
             return self._look_again("cut by the image border" if sighting.found is not None else "not in this frame")
         return self._arrived(to_target)
 
-    def _closer_dock(self, to_target: float) -> bool:
-        """Whether to dock again nearer (`MAX_CLOSER`): the refined target lies beyond the arrival distance less
-        `DOCKING_MARGIN_M`, and the map has a docking point for it away from the base (else the base verifies from
-        where it is)."""
+    def _closer_dock(self, to_target: float) -> np.ndarray | None:
+        """The path to dock again nearer (`MAX_CLOSER`), or None: the refined target lies beyond the arrival
+        distance less `DOCKING_MARGIN_M`, and the map has a docking point for it away from the base (else the base
+        verifies from where it is)."""
         if to_target <= self.cfg.arrival_distance - DOCKING_MARGIN_M or self.closer >= MAX_CLOSER:
-            return False
+            return None
         pose = self.motion.pose()
         try:
             path = docking_path(self.planning.costmap(pose), (pose.x, pose.y), self.target, self.cfg, self.bad_docks)
         except UnreachableError:
-            return False
+            return None
         if math.dist(path[-1], (pose.x, pose.y)) <= DOCK_TOLERANCE_M:
-            return False  # the docking point is where the base stands
+            return None  # the docking point is where the base stands
         self.closer += 1
-        return True
+        return path
 
     def _arrived(self, to_target: float) -> Status:
         if to_target > self.cfg.arrival_distance:

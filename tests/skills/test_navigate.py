@@ -300,13 +300,14 @@ def test_a_target_refined_to_just_inside_the_arrival_distance_is_docked_at_again
     open_floor = build_costmap(_open_grid(), half_width=0.25, footprint_margin=0.05)
     leaf.planning = SimpleNamespace(costmap=lambda pose: open_floor)
     leaf.target = Target("cup", (1.95, 1.5, 0.8))
-    assert not leaf._closer_dock(0.85)
-    assert leaf._closer_dock(0.95) and leaf._closer_dock(0.95)
-    assert not leaf._closer_dock(0.95)  # MAX_CLOSER
+    assert leaf._closer_dock(0.85) is None
+    path = leaf._closer_dock(0.95)
+    assert path is not None and math.dist(path[-1], leaf.target.xy) <= 0.9 and leaf._closer_dock(0.95) is not None
+    assert leaf._closer_dock(0.95) is None  # MAX_CLOSER
     obstacle = np.ones((60, 60), bool)
     obstacle[:20] = False  # the floor ends at x = 1 m: the base's centre gets no nearer than 1.2 m to the cup
     wall = GridMaps.from_obstacles(obstacle, 0.05, obstacle_height=0.5)
     walled = build_costmap(wall, half_width=0.25, footprint_margin=0.05)
     leaf.motion = SimpleNamespace(pose=lambda: Pose2D(0.4, 1.5, 0.0))
     leaf.planning, leaf.closer = SimpleNamespace(costmap=lambda pose: walled), 0
-    assert not leaf._closer_dock(0.95)
+    assert leaf._closer_dock(0.95) is None
