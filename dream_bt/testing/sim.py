@@ -10,12 +10,14 @@
 
 Like ``dream-bt run``'s session it gives the leaves the simulated robot, a memory fed by perception beside the
 tree, the hybrid localizer with the simulated detector and verifier, and the configuration. The helpers that read
-the simulator's ground truth (:func:`true_position`, :func:`true_base_pose`) are for a test's assertions only,
-never for a leaf. This module composes every room (drivers, memory, skills), as ``dream_bt.app`` does.
+the simulator's ground truth (:func:`true_position`, :func:`true_base_pose`, :func:`in_slam_frame`) are for a
+test's assertions only, never for a leaf. This module composes every room (drivers, memory, skills), as
+``dream_bt.app`` does.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from drivers.interfaces import Pose2D
@@ -64,4 +66,16 @@ def true_base_pose(session: SimSession) -> Pose2D:
     return session.sim.ground_truth.base_pose()
 
 
-__all__ = ["sim_session", "true_base_pose", "true_position"]
+def in_slam_frame(session: SimSession, point: tuple[float, float, float]) -> tuple[float, float, float]:
+    """Where SLAM's map puts a true world point now: the point moved by the base's present pose error (the
+    estimate composed with the inverse of the truth, on the floor plan). A skill's positions live in SLAM's map,
+    so a test of what it found compares with this, not with the truth, when the base has driven far enough to
+    drift (for assertions)."""
+    est, true = session.robot.slam.base_pose(), true_base_pose(session)
+    turn = est.theta - true.theta
+    dx, dy = point[0] - true.x, point[1] - true.y
+    c, s = math.cos(turn), math.sin(turn)
+    return (est.x + c * dx - s * dy, est.y + s * dx + c * dy, point[2])
+
+
+__all__ = ["in_slam_frame", "sim_session", "true_base_pose", "true_position"]

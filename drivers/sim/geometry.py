@@ -7,6 +7,7 @@ moved cheaply; the renderer hands the merged mesh to Open3D.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -194,16 +195,36 @@ def furniture_boxes(f: Furniture) -> list[Box]:
     return out
 
 
-def wall_box(w: Wall) -> Box:
-    """A wall as a box (its length grows by the thickness so that corners close)."""
+def _touches(x: float, y: float, other: Wall) -> bool:
+    """Whether the point (x, y) lies on `other`: within its half thickness of its centre line."""
+    dx, dy = other.x2 - other.x1, other.y2 - other.y1
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0.0 else min(1.0, max(0.0, ((x - other.x1) * dx + (y - other.y1) * dy) / length2))
+    return math.hypot(x - (other.x1 + t * dx), y - (other.y1 + t * dy)) <= other.thickness / 2 + 1e-6
+
+
+def wall_box(w: Wall, others: Sequence[Wall] = ()) -> Box:
+    """A wall as a box, from end to end; an end that meets one of `others` grows by half the thickness, so that
+    corners and T-joints close, while a free end (a door's jamb) stays where the scene file puts it."""
     dx, dy = w.x2 - w.x1, w.y2 - w.y1
     length = math.hypot(dx, dy)
-    yaw = math.atan2(dy, dx)
+    ux, uy = (dx / length, dy / length) if length > 0 else (1.0, 0.0)
+    grow = [
+        w.thickness / 2 if any(_touches(x, y, o) for o in others if o is not w) else 0.0
+        for x, y in ((w.x1, w.y1), (w.x2, w.y2))
+    ]
+    # The box runs from (x1, y1) - grow[0] u to (x2, y2) + grow[1] u.
+    shift = (grow[1] - grow[0]) / 2
     return Box(
-        pose_xyz_yaw((w.x1 + w.x2) / 2, (w.y1 + w.y2) / 2, w.height / 2, yaw),
-        ((length + w.thickness) / 2, w.thickness / 2, w.height / 2),
+        pose_xyz_yaw((w.x1 + w.x2) / 2 + shift * ux, (w.y1 + w.y2) / 2 + shift * uy, w.height / 2, math.atan2(dy, dx)),
+        ((length + grow[0] + grow[1]) / 2, w.thickness / 2, w.height / 2),
         "wall",
     )
+
+
+def wall_boxes(walls: Sequence[Wall]) -> list[Box]:
+    """The boxes of a scene's walls (`Scene.all_walls`), each end grown only where it meets another wall."""
+    return [wall_box(w, walls) for w in walls]
 
 
 # --------------------------------------------------------------------------------------------------------------

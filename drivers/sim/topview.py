@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from drivers.sim.geometry import Rect, rect_of_box, wall_box
+from drivers.sim.geometry import Rect, rect_of_box, wall_boxes
 from drivers.sim.scene import Scene, surface_height
 
 PX_PER_M = 80
@@ -62,8 +62,8 @@ def draw_top_view(
         d.line([px(gx, 0), px(gx, h_m)], fill=(232, 232, 232))
     for gy in range(int(h_m) + 1):
         d.line([px(0, gy), px(w_m, gy)], fill=(232, 232, 232))
-    for wall in scene.all_walls:
-        poly(rect_of_box(wall_box(wall)), (90, 90, 95), (60, 60, 60))
+    for box in wall_boxes(scene.all_walls):
+        poly(rect_of_box(box), (90, 90, 95), (60, 60, 60))
     for f in scene.furniture:
         r = Rect(f.pose.x, f.pose.y, f.size[0] / 2, f.size[1] / 2, f.pose.theta)
         poly(r, _FURN_FILL.get(f.type, (200, 200, 200)), (90, 70, 50))

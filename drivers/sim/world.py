@@ -20,7 +20,7 @@ from drivers.sim.geometry import (
     object_local_mesh,
     pose_xyz_yaw,
     rect_of_box,
-    wall_box,
+    wall_boxes,
 )
 from drivers.sim.scene import COLOURS, ObjectSpec, Scene, surface_height
 
@@ -77,9 +77,8 @@ class World:
         w = World(scene)
         w.instances[FLOOR_ID] = Instance(FLOOR_ID, "floor", "floor", (175, 170, 160))
         next_id = FIRST_WALL_ID
-        for i, wall in enumerate(scene.all_walls):
+        for i, b in enumerate(wall_boxes(scene.all_walls)):
             w.instances[next_id] = Instance(next_id, f"wall_{i}", "wall", COLOURS["cream"])
-            b = wall_box(wall)
             w.static_boxes.append(b)
             w.static_box_ids.append(next_id)
             w.obstacle_rects.append(rect_of_box(b))

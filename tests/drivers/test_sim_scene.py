@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 
 from drivers.sim.cli import main as scene_main
-from drivers.sim.geometry import Rect, rects_overlap
+from drivers.sim.geometry import Rect, rect_of_box, rects_overlap, wall_boxes
 from drivers.sim.scene import SceneError, list_scenes, load_scene, parse_scene
 
 SCENES = ["S1", "S2", "S3", "S4"]
@@ -93,6 +93,22 @@ def test_density_rises_and_s4_has_narrow_passages() -> None:
     assert density[0] < density[1] and density[2] < density[3] and density[0] < density[3]
     assert 0.55 <= stats["S4"][1] <= 0.7  # barely wider than the 0.50 m base
     assert stats["S1"][1] > 1.0
+
+
+def test_a_doors_width_is_the_gap_the_scene_file_leaves_between_two_walls() -> None:
+    # Given S4's wall at y = 9.5 with doors from x = 3.0 to 3.65 and from 8.5 to 9.15 (0.65 m, as the file says)
+    scene = load_scene("S4")
+    spans = []
+    for wall, box in zip(scene.all_walls, wall_boxes(scene.all_walls), strict=True):
+        if wall.y1 == wall.y2 == 9.5:
+            rect = rect_of_box(box)
+            spans.append((round(rect.cx - rect.hx, 6), round(rect.cx + rect.hx, 6)))
+    # Then a free end (a jamb) stays where the file puts it, and an end that meets the outer wall grows into it
+    # by half the thickness, so that the corner closes
+    assert sorted(spans) == [(-0.05, 3.0), (3.65, 8.5), (9.15, 12.05)]
+    # And the outer walls' corners close too
+    outer = [rect_of_box(b) for b in wall_boxes(scene.all_walls)[:4]]
+    assert math.isclose(outer[0].hx, 6.05) and math.isclose(outer[1].hx, 7.05)
 
 
 def _reachable_cells(name: str, res: float = 0.05) -> tuple[np.ndarray, float]:

@@ -18,7 +18,7 @@ import pytest
 
 from dream_bt.app.config import DreamConfig
 from dream_bt.testing.leaf import tick_leaf
-from dream_bt.testing.sim import sim_session, true_base_pose, true_position
+from dream_bt.testing.sim import in_slam_frame, sim_session, true_base_pose, true_position
 from memory.maps2d import GridMaps
 from skills.config import NavigationConfig
 from skills.leaves.explore import Explore
@@ -30,11 +30,11 @@ pytestmark = pytest.mark.slow
 
 TWO_ROOMS = """\
 name: two_rooms
-description: "two 4 x 3.2 m rooms joined by a 1.3 m door"
+description: "two 4 x 3.2 m rooms joined by a 1.2 m door"
 size: [4, 6.5]
 start: [1.2, 1.2, 90]
 walls:
-  - {from: [0, 3.2], to: [2.7, 3.2]}
+  - {from: [0, 3.2], to: [2.75, 3.2]}
 furniture:
   - {name: table_1, type: table, size: [0.8, 0.6, 0.75], pose: [1.0, 5.6, 0]}
   - {name: table_2, type: table, size: [0.8, 0.6, 0.75], pose: [3.2, 0.5, 0]}
@@ -101,7 +101,7 @@ def test_exploration_finds_a_mug_in_the_room_behind_the_wall(tmp_path: Path, sea
     session = _session(tmp_path, "two_rooms", TWO_ROOMS, search_tops=search_tops)
     start = true_base_pose(session)
     mug = true_position(session, "blue mug")
-    assert _crosses_wall((start.x, start.y), mug[:2], 3.2, 2.7), "the mug must be hidden from the start"
+    assert _crosses_wall((start.x, start.y), mug[:2], 3.2, 2.75), "the mug must be hidden from the start"
     # When it has looked around where it stands, it still cannot localize the mug
     first = tick_leaf('<Explore query="blue mug"/>', session, budget_s=40)
     assert first.status == "SUCCESS", first.message
@@ -109,10 +109,12 @@ def test_exploration_finds_a_mug_in_the_room_behind_the_wall(tmp_path: Path, sea
     assert missing.status == "FAILURE" and missing.error_code == "not_found"
     # When it explores until it localizes the mug
     run = tick_leaf(FIND, session, inputs={"q": "blue mug"}, budget_s=150)
-    # Then it found the mug, within 0.3 m of where it really is, from the upper room
+    # Then it found the mug, within 0.3 m of where SLAM's map has it (the base drifts as it drives), from the
+    # upper room
     assert run.status == "SUCCESS", run.message
     found = run.outputs["t"]
-    assert math.dist(found.position, mug) < 0.3, f"found {found}, the mug is at {mug}"
+    mapped = in_slam_frame(session, mug)
+    assert math.dist(found.position, mapped) < 0.3, f"found {found}, the mug is at {mug}, on SLAM's map {mapped}"
     assert true_base_pose(session).y > 2.5, "the base should have gone through the door"
 
 

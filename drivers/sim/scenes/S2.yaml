@@ -1,7 +1,7 @@
-# Built-in scene S2: 6 x 12 m lab in two halves joined by a 1.1 m door, moderate clutter
+# Built-in scene S2: 6 x 12 m lab in two halves joined by a 1.15 m door, moderate clutter
 # Format: docs/simulator.md. Coordinates in metres, yaw in degrees; the room spans [0, W] x [0, H].
 name: S2
-description: "6 x 12 m lab in two halves joined by a 1.1 m door, moderate clutter"
+description: "6 x 12 m lab in two halves joined by a 1.15 m door, moderate clutter"
 size: [6, 12]
 start: [3, 1.5, 90]
 
