@@ -6,18 +6,20 @@ Sec. III-B).
     <Navigate query="{object}" target="{object_target}" docking_distance="0.85" horizon_waypoints="16"
               error_code="{why}"/>
 
-One planning cycle: the planning grid of the memory now (`skills.navigation.planner.PlanningMap`: the obstacle
-map inflated by the base's half width, with the clearance cost), the docking point (a navigable cell within d_m
-of the target with a free line of sight to it, the lowest path cost first, room to turn preferred; `plan_docking`)
-and A*'s path there, of which the base follows the first `horizon_waypoints` (`truncate_path`; no truncation once
+One planning cycle: the planning grid of the memory now (`skills.navigation.planner.PlanningMap`: the obstacle map
+inflated by the base's half width, with the clearance cost), the docking point (a navigable cell within d_m of the
+target with a free line of sight to it, the lowest path cost first, room to turn preferred; `plan_docking`) and
+A*'s path there, of which the base follows the first `horizon_waypoints` (`truncate_path`; no truncation once
 within d_m) before it re-senses and replans. It also replans when the rest of the path crosses a newly seen
 obstacle, and after a contact or a stall (``blocked`` after `MAX_BLOCKED` in a row). A goal the map cannot reach
-fails ``unreachable`` with the planner's reason. While no docking cell exists yet (the floor near a far target
-not yet seen: unknown cells are not navigable) the horizon drives towards the reachable cell nearest to the target
-and re-senses (`skills.navigation.approach.approach_path`); ``unreachable`` once no cell brings the base nearer,
-unless the base already stands within the arrival distance with a free line of sight (on the map, or shown by the
-target's own image, taken from about where the base stands): then it verifies from there (our addition: a
-counter's edge smeared by drift can hide every cell within d_m; `skills.navigation.docking.within_reach`).
+fails ``unreachable`` with the planner's reason, after one look at the floor around the base (towards the target
+and to either side: the local layer's fresh frames replace what drift smeared on the map) and a last plan. While no
+docking cell exists yet (the floor near a far target not yet seen: unknown cells are not navigable) the horizon
+drives towards the reachable cell nearest to the target and re-senses (`skills.navigation.approach.approach_path`);
+``unreachable`` once no cell brings the base nearer, unless the base already stands within the arrival distance
+with a free line of sight (on the map, or shown by the target's own image, taken from about where the base stands):
+then it verifies from there (our addition: a counter's edge smeared by drift can hide every cell within d_m;
+`skills.navigation.docking.within_reach`).
 
 Within `focus_radius` of the target the base faces it and the wrist camera tilts towards it, and every new frame
 is checked (focused verification): a verified detection within `stale_distance` refines the target (written back
@@ -44,6 +46,7 @@ import numpy as np
 from py_trees.ports import PortInformation
 
 from dream_bt.nodes.base import Status
+from drivers.interfaces import Pose2D
 from skills.base_motion import BaseMotion, FollowConfig, MotionResult
 from skills.camera_view import look_configuration, move_arm
 from skills.leaf import SkillLeaf, config_port, target_port
@@ -101,6 +104,18 @@ MAX_CAMERA_YAW_DEG = 90.0
 """At the docking point, the arm turns the camera up to this far (deg) from the base's heading when the base's own
 turn towards the target met furniture."""
 
+FLOOR_LOOK_SIDES_DEG = (0.0, -45.0, 45.0)
+"""Before failing ``unreachable``, the base faces the target and the camera looks at the floor ahead and this far
+(deg) to either side (`Navigate._start_floor_looks`)."""
+
+FLOOR_LOOK_PITCH_DEG = 60.0
+"""The camera's pitch for those looks (deg below the horizon): from about 0.85 m up it sees the floor from just
+ahead of the base to about 1.5 m (LookAround's 40° misses the first 0.6 m, where an approach stops the base next to
+what the map shows)."""
+
+FLOOR_LOOK_FRAMES = 2
+"""Frames the memory stores at each of those looks (5 Hz: 0.4 s) before the next."""
+
 
 class Navigate(SkillLeaf):
     """A* to a docking point within reach of the target, in a receding horizon, verifying the target on the way.
@@ -134,6 +149,7 @@ class Navigate(SkillLeaf):
             "blocked": 0,
             "tight_turns": 0,
             "docked_in_place": 0,
+            "floor_looks": 0,
         }
 
     # ------------------------------------------------------------------ start
@@ -160,6 +176,9 @@ class Navigate(SkillLeaf):
         self.bad_docks_for = self.target.xy
         self.redocks = 0
         self.closer = 0
+        self.floor_looked = False
+        self.final = False
+        self.rest_length = 0.0
         self.vote = SightingVote()
         self.looks = NewFrameLooks(self.memory, self.localizer)
         self.next_path_check = self.now() + PATH_CHECK_PERIOD_S
@@ -175,12 +194,16 @@ class Navigate(SkillLeaf):
     def on_poll(self) -> Status:
         if self.phase == "dock":
             return self._dock_poll()
+        if self.phase == "floor":
+            return self._floor_poll()
         if self.phase == "wait_map":
             if not len(self.memory.observations) and self.now() < self.map_wait_until:
                 self.feedback("waiting for the first frame in the memory")
                 return Status.RUNNING
             self.phase = "drive"
             self._plan()
+            if self.phase != "drive":
+                return Status.RUNNING
         result = self.motion.step()
         self._verify_on_the_way()
         if result == MotionResult.BLOCKED:
@@ -225,6 +248,9 @@ class Navigate(SkillLeaf):
             except UnreachableError as no_approach:
                 if self._in_reach_here(costmap, base_xy):
                     self._dock_here(str(error))
+                    return
+                if not self.floor_looked:
+                    self._start_floor_looks(pose)
                     return
                 self.fail("unreachable", f"{self.target} cannot be reached: {error}; {no_approach}")
             docked = False
@@ -277,6 +303,50 @@ class Navigate(SkillLeaf):
         self.stats["replans"] += 1
         self.feedback(f"replanning: {why}")
         self._plan(docking)
+
+    # ------------------------------------------------------------------ looking at the floor, once a run
+    def _start_floor_looks(self, pose: Pose2D) -> None:
+        """Before giving up as unreachable: turn to face the target and look at the floor towards it and to either
+        side, so that the local layer's fresh frames replace what drift smeared on the memory's map (a 0.65 m
+        passage between S4's benches closed round the base), then plan again (Nav2 clears its costmaps before it
+        gives up; looking is how this map clears)."""
+        self.floor_looked = True
+        self.stats["floor_looks"] += 1
+        tx, ty = self.target.xy
+        self.motion.turn(heading=math.atan2(ty - pose.y, tx - pose.x))
+        self.floor_yaws = list(FLOOR_LOOK_SIDES_DEG)
+        self.floor_since = math.inf  # no look yet: the base turns first
+        self.phase = "floor"
+
+    def _floor_poll(self) -> Status:
+        if self.floor_since == math.inf:
+            result = self.motion.step()
+            if result == MotionResult.RUNNING:
+                self.feedback("no way on the map: turning to the target to look at the floor")
+                return Status.RUNNING
+            if result == MotionResult.BLOCKED:
+                self.stats["blocked"] += 1  # the looks go on from the heading the turn reached
+            if not base_stopped(self.robot.base.velocity()):
+                self.robot.base.stop()
+                return Status.RUNNING
+            self._next_floor_look()
+            return Status.RUNNING
+        now = self.now()
+        new = sum(1 for obs in self.memory.observations if obs.timestamp >= self.floor_since)
+        if now < self.floor_since or (new < FLOOR_LOOK_FRAMES and now - self.floor_since < LOOK_PATIENCE_S):
+            self.feedback("no way on the map: looking at the floor around the base to see it afresh")
+            return Status.RUNNING
+        if self.floor_yaws:
+            self._next_floor_look()
+            return Status.RUNNING
+        self.phase = "drive"
+        self._aim(self.cfg.drive_pitch)
+        self._replan("looked at the floor around the base")
+        return Status.RUNNING
+
+    def _next_floor_look(self) -> None:
+        self._aim(FLOOR_LOOK_PITCH_DEG, force=True, yaw=self.floor_yaws.pop(0))
+        self.floor_since = self.settled_at
 
     # ------------------------------------------------------------------ the camera
     def _aim(self, pitch: float, force: bool = False, yaw: float = 0.0) -> None:

@@ -10,8 +10,10 @@ truth (true poses, the true furniture) only to score.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -191,6 +193,71 @@ def test_a_target_inside_furniture_is_unreachable_with_the_reason(corridor: str)
     assert run.status == "FAILURE" and run.error_code == "unreachable", run.message
     assert "no_path" in run.message
     assert run.outputs["why"] == "unreachable"
+
+
+class _SmearedMemory:
+    """The session's memory, whose 2D maps also hold a ring of obstacle cells round a point: the displaced copy of
+    furniture that SLAM drift leaves on a real robot's map, boxing the base in where nothing stands."""
+
+    def __init__(self, inner: Any, centre: tuple[float, float], radius: float) -> None:
+        self.inner, self.centre, self.radius = inner, centre, radius
+
+    def grid_maps(self, cell_size: float | None = None) -> GridMaps:
+        grids = self.inner.grid_maps(cell_size)
+        xy = grids.to_world(np.indices(grids.shape).reshape(2, -1).T)[:, :2]
+        off = np.abs(np.hypot(xy[:, 0] - self.centre[0], xy[:, 1] - self.centre[1]) - self.radius)
+        ring = (off <= grids.cell_size).reshape(grids.shape)
+        return replace(grids, obstacle=grids.obstacle | ring, navigable=grids.navigable & ~ring)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.inner, name)
+
+    def __len__(self) -> int:
+        return len(self.inner)
+
+
+class _SmearedSession:
+    """A session whose leaves get the smeared memory (perception still feeds the real one)."""
+
+    def __init__(self, session: SimSession, memory: _SmearedMemory) -> None:
+        self.session, self.memory = session, memory
+
+    def resources(self) -> dict[str, Any]:
+        return {**self.session.resources(), "memory": self.memory}
+
+    def step(self, dt: float) -> None:
+        self.session.step(dt)
+
+    def stop(self, reason: str) -> None:
+        self.session.stop(reason)
+
+
+def test_a_base_the_map_boxes_in_looks_at_the_floor_before_it_gives_up_and_drives_out(corridor: str) -> None:
+    # Given the robot after a look around, its map holding a ring of obstacles 0.8 m round the base where the
+    # corridor's floor is free, and a target 1.7 m away behind the base: the camera's last frames, 15° below the
+    # horizon, saw no floor that near
+    session = sim_session(corridor, seed=0, human="never")
+    assert tick_leaf("<LookAround/>", session, budget_s=40).status == "SUCCESS"
+    base = true_base_pose(session)
+    smeared = _SmearedSession(session, _SmearedMemory(session.memory, (base.x, base.y), 0.8))
+    # When it navigates there
+    run = tick_leaf(NAVIGATE, smeared, inputs={"q": "", "t": _literal(2.4, 2.2, 0.3)}, budget_s=60)
+    # Then, with no way out on the map, it turned to the target and looked at the floor once; the fresh frames
+    # showed the floor free, and it drove out to the target
+    assert _stats(run)["floor_looks"] == 1, run.message
+    assert any("looking at the floor" in line for line in run.feedback)
+    assert run.status == "SUCCESS", run.message
+    end = true_base_pose(session)
+    assert math.dist((end.x, end.y), (2.4, 2.2)) <= 1.0
+    assert math.dist((end.x, end.y), (base.x, base.y)) > 0.8  # beyond the ring
+
+
+def test_a_target_nothing_reaches_fails_unreachable_after_one_look_at_the_floor(corridor: str) -> None:
+    # A target given inside the crate: after the look at the floor the crate is still there, and the leaf says why
+    session = sim_session(corridor, seed=0, human="never")
+    run = tick_leaf(NAVIGATE, session, inputs={"q": "", "t": _literal(3.0, 0.3, 0.5)}, budget_s=40)
+    assert run.status == "FAILURE" and run.error_code == "unreachable", run.message
+    assert _stats(run)["floor_looks"] == 1
 
 
 def _literal(x: float, y: float, z: float) -> Target:
