@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from dream_bt.testing.leaf import LeafRun, tick_leaf
-from dream_bt.testing.sim import sim_session, true_base_pose, true_position
+from dream_bt.testing.sim import in_slam_frame, sim_session, true_base_pose, true_position
 from drivers.interfaces import Pose2D
 from drivers.sim.geometry import Rect, pose_xyz_yaw
 from memory.maps2d import GridMaps
@@ -258,6 +258,23 @@ def test_a_target_nothing_reaches_fails_unreachable_after_one_look_at_the_floor(
     run = tick_leaf(NAVIGATE, session, inputs={"q": "", "t": _literal(3.0, 0.3, 0.5)}, budget_s=40)
     assert run.status == "FAILURE" and run.error_code == "unreachable", run.message
     assert _stats(run)["floor_looks"] == 1
+
+
+def test_in_slam_frame_puts_a_true_point_where_slams_map_has_it_after_a_drive() -> None:
+    # Given a base that drove and turned for a while (SLAM's estimate has drifted from the truth)
+    session = sim_session("S1", seed=3, human="never", width=80, height=60)
+    for _ in range(60):
+        session.robot.base.set_velocity(0.3, 0.0, 0.4)
+        session.step(0.1)
+    session.robot.base.stop()
+    session.step(0.1)
+    est, true = session.robot.slam.base_pose(), true_base_pose(session)
+    assert math.hypot(est.x - true.x, est.y - true.y) > 1e-4 or abs(est.theta - true.theta) > 1e-4
+    # Then the true base maps to the estimate, and a point 1 m ahead of the true base to 1 m ahead of the estimate
+    assert in_slam_frame(session, (true.x, true.y, 0.5)) == pytest.approx((est.x, est.y, 0.5), abs=1e-9)
+    ahead = (true.x + math.cos(true.theta), true.y + math.sin(true.theta), 0.0)
+    mapped = in_slam_frame(session, ahead)
+    assert mapped == pytest.approx((est.x + math.cos(est.theta), est.y + math.sin(est.theta), 0.0), abs=1e-9)
 
 
 def _literal(x: float, y: float, z: float) -> Target:
