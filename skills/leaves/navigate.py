@@ -56,7 +56,14 @@ from skills.navigation.costmap import Costmap
 from skills.navigation.docking import DOCKING_MARGIN_M, docking_path, within_reach
 from skills.navigation.horizon import path_length, truncate_path
 from skills.navigation.planner import PlanningMap, trail_points_of
-from skills.observe import NewFrameLooks, Sighting, SightingVote, box_fully_visible, expected_in_view
+from skills.observe import (
+    NewFrameLooks,
+    Sighting,
+    SightingVote,
+    box_fully_visible,
+    expected_in_view,
+    recent_image_ids,
+)
 from skills.target import Target
 
 MAP_WAIT_S = 2.0
@@ -194,6 +201,8 @@ class Navigate(SkillLeaf):
     def on_poll(self) -> Status:
         if self.phase == "dock":
             return self._dock_poll()
+        if self.phase == "floor_turn":
+            return self._floor_turn_poll()
         if self.phase == "floor":
             return self._floor_poll()
         if self.phase == "wait_map":
@@ -315,24 +324,27 @@ class Navigate(SkillLeaf):
         tx, ty = self.target.xy
         self.motion.turn(heading=math.atan2(ty - pose.y, tx - pose.x))
         self.floor_yaws = list(FLOOR_LOOK_SIDES_DEG)
-        self.floor_since = math.inf  # no look yet: the base turns first
+        self.phase = "floor_turn"
+
+    def _floor_turn_poll(self) -> Status:
+        """The base's turn to the target, then the first look."""
+        result = self.motion.step()
+        if result == MotionResult.RUNNING:
+            self.feedback("no way on the map: turning to the target to look at the floor")
+            return Status.RUNNING
+        if result == MotionResult.BLOCKED:
+            self.stats["blocked"] += 1  # the looks go on from the heading the turn reached
+        if not base_stopped(self.robot.base.velocity()):
+            self.robot.base.stop()
+            return Status.RUNNING
         self.phase = "floor"
+        self._next_floor_look()
+        return Status.RUNNING
 
     def _floor_poll(self) -> Status:
-        if self.floor_since == math.inf:
-            result = self.motion.step()
-            if result == MotionResult.RUNNING:
-                self.feedback("no way on the map: turning to the target to look at the floor")
-                return Status.RUNNING
-            if result == MotionResult.BLOCKED:
-                self.stats["blocked"] += 1  # the looks go on from the heading the turn reached
-            if not base_stopped(self.robot.base.velocity()):
-                self.robot.base.stop()
-                return Status.RUNNING
-            self._next_floor_look()
-            return Status.RUNNING
+        """Each look until the memory holds its frames, then the next; after the last, plan again."""
         now = self.now()
-        new = sum(1 for obs in self.memory.observations if obs.timestamp >= self.floor_since)
+        new = len(recent_image_ids(self.memory, since=self.floor_since, count=FLOOR_LOOK_FRAMES))
         if now < self.floor_since or (new < FLOOR_LOOK_FRAMES and now - self.floor_since < LOOK_PATIENCE_S):
             self.feedback("no way on the map: looking at the floor around the base to see it afresh")
             return Status.RUNNING
