@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from drivers.interfaces import Arm, JointTrajectory
+from drivers.interfaces import Arm, JointTrajectory, Pose2D
 from drivers.robot.model import LOOK_AHEAD, MOVEIT_VELOCITY_LIMIT, RobotModel
 
 WRIST_PITCH_JOINT = 4
@@ -51,6 +51,34 @@ def look_configuration(pitch_deg: float, yaw_deg: float = 0.0) -> np.ndarray:
     return q
 
 
+def yaw_towards(base: Pose2D, point_xy: tuple[float, float]) -> float:
+    """Degrees to turn the arm (joint 1) to the left of the base's heading so that the camera's optical axis, seen
+    from above, passes through `point_xy`.
+
+    Joint 1 stands behind the camera (0.16 m ahead of the base's centre, the camera 0.3 m), so the bearing from
+    the base's centre would turn the camera too little for a point beside the base; the camera also sits a few
+    centimetres to the side of the line through the joint along its view, which the turn makes up for.
+
+    Args:
+        base: the base's pose (map frame).
+        point_xy: the point to look at (map frame).
+    """
+    model = robot_model()
+    axis = np.asarray(model.arm_base_in_robot_base, np.float64)[:2, 3]
+    camera = model.camera_pose_in_base(LOOK_AHEAD)
+    forward = camera[:2, 2] / max(float(np.linalg.norm(camera[:2, 2])), 1e-9)
+    offset = camera[:2, 3] - axis
+    lateral = float(forward[0] * offset[1] - forward[1] * offset[0])  # the camera's offset left of its view line
+    c, s = math.cos(base.theta), math.sin(base.theta)
+    dx, dy = point_xy[0] - base.x, point_xy[1] - base.y
+    local = np.array([c * dx + s * dy, -s * dx + c * dy]) - axis
+    distance = float(np.hypot(*local))
+    bearing = math.atan2(local[1], local[0]) - math.atan2(forward[1], forward[0])
+    if distance > abs(lateral):
+        bearing -= math.asin(lateral / distance)
+    return math.degrees(math.remainder(bearing, 2 * math.pi))
+
+
 def move_arm(arm: Arm, goal: np.ndarray, speed: float = 0.5 * MOVEIT_VELOCITY_LIMIT) -> float:
     """Start a straight joint-space motion to `goal`; return its duration (s), 0 when already there.
 
@@ -72,4 +100,12 @@ def move_arm(arm: Arm, goal: np.ndarray, speed: float = 0.5 * MOVEIT_VELOCITY_LI
     return duration
 
 
-__all__ = ["ARM_YAW_JOINT", "WRIST_PITCH_JOINT", "camera_pitch", "look_configuration", "move_arm", "robot_model"]
+__all__ = [
+    "ARM_YAW_JOINT",
+    "WRIST_PITCH_JOINT",
+    "camera_pitch",
+    "look_configuration",
+    "move_arm",
+    "robot_model",
+    "yaw_towards",
+]

@@ -21,9 +21,10 @@ with a free line of sight (on the map, or shown by the target's own image, taken
 then it verifies from there (our addition: a counter's edge smeared by drift can hide every cell within d_m;
 `skills.navigation.docking.within_reach`).
 
-Within `focus_radius` of the target the base faces it and the wrist camera tilts towards it, and every new frame
-is checked (focused verification): a verified detection within `stale_distance` refines the target (written back
-to ``target``); one farther away, or none although the frames should have shown it, fails ``stale`` (with the new
+Within `focus_radius` of the target the wrist camera turns and tilts towards it (the arm's joint 1 turns it up to
+`FOCUS_CAMERA_YAW_DEG` from the base's heading, wherever the path heads), and every new frame is checked
+(focused verification): a verified detection within `stale_distance` refines the target (written back to
+``target``); one farther away, or none although the frames should have shown it, fails ``stale`` (with the new
 detection written as the target), so that the tree's RecoveryNode runs Reacquire.
 
 SUCCESS is the paper's criterion: the base has stopped within `arrival_distance` (1 m) of the target, and the
@@ -48,7 +49,7 @@ from py_trees.ports import PortInformation
 from dream_bt.nodes.base import Status
 from drivers.interfaces import Pose2D
 from skills.base_motion import BaseMotion, FollowConfig, MotionResult
-from skills.camera_view import look_configuration, move_arm
+from skills.camera_view import look_configuration, move_arm, yaw_towards
 from skills.leaf import SkillLeaf, config_port, target_port
 from skills.navigation.approach import ADJUSTMENTS, approach_path, base_stopped, pitch_towards
 from skills.navigation.astar import UnreachableError
@@ -77,6 +78,15 @@ PATH_CHECK_PERIOD_S = 0.5
 
 REAIM_DEG = 4.0
 """The camera is re-aimed at the target when the wanted pitch differs by more than this (deg)."""
+
+REAIM_YAW_DEG = 10.0
+"""... or the wanted yaw by more than this (deg): a re-aim takes 0.4 s and its frames do not count, and the bearing
+to the target changes all the time while the base drives past it."""
+
+FOCUS_CAMERA_YAW_DEG = 60.0
+"""Within the focus radius the arm turns the camera towards the target up to this far (deg) from the base's heading,
+so that the frames of the last metres look at it wherever the path heads (a path round a table to the docking
+point heads past the target; frames that look ahead along it said the white mug of S3 #3 was gone)."""
 
 FRAMES_PER_LOOK = 4
 """Frames one look at the docking pose takes (votes, `skills.observe.SightingVote`) before the next look."""
@@ -364,7 +374,7 @@ class Navigate(SkillLeaf):
     def _aim(self, pitch: float, force: bool = False, yaw: float = 0.0) -> None:
         """Tilt the wrist camera to `pitch` (deg below the horizon) with the arm turned `yaw` (deg, left of the
         base's heading), unless it is about there already."""
-        near = self.pitch is not None and abs(pitch - self.pitch) <= REAIM_DEG and abs(yaw - self.yaw) <= REAIM_DEG
+        near = self.pitch is not None and abs(pitch - self.pitch) <= REAIM_DEG and abs(yaw - self.yaw) <= REAIM_YAW_DEG
         if near and not force:
             return
         self.settled_at = self.now() + move_arm(self.robot.arm, look_configuration(pitch, yaw))
@@ -377,7 +387,8 @@ class Navigate(SkillLeaf):
         if self.target.distance_xy(base_xy) > self.cfg.focus_radius:
             self._aim(self.cfg.drive_pitch)
             return
-        self._aim(pitch_towards(base_xy, self.target))
+        yaw = max(-FOCUS_CAMERA_YAW_DEG, min(FOCUS_CAMERA_YAW_DEG, yaw_towards(pose, self.target.xy)))
+        self._aim(pitch_towards(base_xy, self.target), yaw=yaw)
         if not self.query:
             return
         sighting = self._new_sighting(count=1)

@@ -25,13 +25,15 @@ from skills.navigation.costmap import Costmap
 from skills.navigation.frontier import (
     VIEW_RADIUS,
     FrontierGoal,
-    disc_counts,
     explore_goals,
     revisit_goals,
     stale_counts,
 )
-from skills.navigation.gain import LOOK_TIME_S, SEARCH_SPEED_M_S, gain_rate
+from skills.navigation.gain import LOOK_TIME_S, SEARCH_SPEED_M_S, gain_rate, visible_unknown
 from skills.navigation.planner import on_grid
+
+GAIN_BLOCK_M = 0.25
+"""Frontier cells within one block of this size (m) share one look's count of unknown floor (`frontier_views`)."""
 
 MIN_SUPPORT_CELLS = 20
 """A known place is worth looking at again when at least this many support cells (5 cm) in its view are unseen
@@ -103,17 +105,21 @@ def ranked_by_gain(
     from each would show, per second it costs to get there and look (a greedy coverage order).
 
     A revisit goal shows the stale cells within `view_radius` (`staleness` >= 0.5, e.g. the support cells unseen
-    since a moved target went). A frontier goal shows unknown cells within `view_radius`, of which as many are
-    expected to be worth seeing as among the observed cells (the stale map's observed cells over all known
-    cells): the unknown part of a house holds tables as densely as the known part. The cost is the path at
-    `speed` plus `look_s`. A goal's `value` becomes that rate, so a table far away outranks the last few cells of
-    one next to the base, and a small frontier speck does not outrank a whole unseen room.
+    since a moved target went). A frontier goal shows the unknown floor in its line of sight out to `GAIN_FAR_M`
+    (`gain.visible_unknown`: walls stop the rays, and past the grid's edge counts as unknown, for the memory's grid
+    spans only what the camera has seen: the room beyond a door is not on it yet), of which as many cells are
+    expected to be worth seeing as among the observed cells (the stale map's observed cells over all known cells):
+    the unknown part of a house holds tables as densely as the known part. The cost is the path at `speed` plus
+    `look_s`. A goal's `value` becomes that rate, so a table far away outranks the last few cells of one next to
+    the base, and a small frontier speck does not outrank a whole unseen room. (Counted within `view_radius` on the
+    grid alone, S3's back room, past the grid's edge until the base looked through its door, was worth nothing,
+    and a search for the mandarin orange put there spent four minutes on the tables of the first room.)
 
     Args:
         costmap: the planning grid.
         goals: frontier goals (`explore_goals`) and revisit goals (`revisit_goals`, ``revisit=True``).
         staleness: per cell, 1 where worth seeing again, 0 where seen since, NaN where not a cell to see.
-        view_radius: metres around a goal that a look from there sees well.
+        view_radius: metres around a revisit goal that a look from there sees well.
         speed: the base's mean speed along a path (m/s).
         look_s: the time a look at a goal takes (s).
 
@@ -126,15 +132,35 @@ def ranked_by_gain(
     unknown = np.asarray(costmap.grids.unknown, bool)
     known = max(int((~unknown).sum()), 1)
     density = float((~np.isnan(staleness)).sum()) / known
-    hidden = disc_counts(costmap, unknown, view_radius)
+    hidden = frontier_views(costmap, [goal.cell for goal in goals if not goal.revisit])
     gains = np.array([old[goal.cell] if goal.revisit else density * hidden[goal.cell] for goal in goals], np.float64)
     rates = gain_rate(gains, np.array([goal.path_m for goal in goals]), speed, look_s)
     ranked = [replace(goal, value=float(rate)) for goal, rate in zip(goals, rates, strict=True)]
     return sorted(ranked, key=lambda goal: (-goal.value, goal.path_cost))
 
 
+def frontier_views(costmap: Costmap, cells: list[tuple[int, int]]) -> dict[tuple[int, int], float]:
+    """Per frontier cell, how many cells of unknown floor a look from there would see (`gain.visible_unknown`).
+
+    Neighbouring cells see about the same: the rays are cast from one cell of each `GAIN_BLOCK_M` block (the
+    first given), and its count serves the block (a search has thousands of frontier cells, a few hundred blocks).
+    """
+    if not cells:
+        return {}
+    block = max(1, round(GAIN_BLOCK_M / costmap.grids.cell_size))
+    first: dict[tuple[int, int], tuple[int, int]] = {}
+    for cell in cells:
+        first.setdefault((cell[0] // block, cell[1] // block), (int(cell[0]), int(cell[1])))
+    keys = list(first)
+    areas = visible_unknown(costmap, np.array([first[k] for k in keys], np.int64))
+    per_block = dict(zip(keys, areas / costmap.grids.cell_size**2, strict=True))
+    return {cell: float(per_block[(cell[0] // block, cell[1] // block)]) for cell in cells}
+
+
 __all__ = [
+    "GAIN_BLOCK_M",
     "MIN_SUPPORT_CELLS",
+    "frontier_views",
     "ranked_by_gain",
     "search_goals",
     "support_of",

@@ -21,10 +21,12 @@ import pytest
 from dream_bt.testing.leaf import LeafRun, tick_leaf
 from dream_bt.testing.sim import in_slam_frame, sim_session, true_base_pose, true_position
 from drivers.interfaces import Pose2D
+from drivers.robot.model import LOOK_AHEAD
 from drivers.sim.geometry import Rect, pose_xyz_yaw
 from memory.maps2d import GridMaps
+from skills.camera_view import ARM_YAW_JOINT, yaw_towards
 from skills.config import NavigationConfig
-from skills.leaves.navigate import Navigate
+from skills.leaves.navigate import FOCUS_CAMERA_YAW_DEG, Navigate
 from skills.navigation.approach import approach_path, pitch_towards
 from skills.navigation.astar import UnreachableError
 from skills.navigation.costmap import build_costmap
@@ -166,6 +168,34 @@ def test_docking_points_are_never_inside_furniture_or_behind_a_wall(s1_mapped: t
             if rect.owner.startswith("wall") or not rect.owner:
                 assert not _segment_hits(dock, truth, rect), f"{query}: docking at {dock} is behind a wall"
     assert checked >= 2
+
+
+def test_within_the_focus_radius_the_camera_turns_to_the_target_wherever_the_path_heads(corridor: str) -> None:
+    # The target stands on the table behind the start, 1.4 m away and to the right: inside the focus radius from
+    # the first tick. The base turns left round it on its way to the docking point, so the target passes from its
+    # right to its left. The frames of the last metres must look at it, not along the path (looking ahead, S3 #3
+    # of the benchmark judged a white mug 0.3 m off its cache gone from 0.8 m).
+    session = sim_session(corridor, seed=0, human="never")
+    session.sim.world.move_object("orange", pose_xyz_yaw(0.4, 2.7, 0.7875, 0.0), "table_2")  # the scene's setup
+    target = _literal(0.4, 2.7, 0.79)
+    samples: list[tuple[float, float]] = []  # (the yaw that faces the target, the arm's yaw), deg
+    step = session.step
+
+    def step_and_sample(dt: float) -> None:
+        step(dt)
+        wanted = yaw_towards(session.robot.slam.base_pose(), target.xy)
+        turned = session.robot.arm.joint_state().positions[ARM_YAW_JOINT] - LOOK_AHEAD[ARM_YAW_JOINT]
+        samples.append((wanted, math.degrees(turned)))
+
+    session.step = step_and_sample  # type: ignore[method-assign]
+    run = tick_leaf(NAVIGATE, session, inputs={"q": "orange", "t": target}, budget_s=30)
+
+    assert run.status == "SUCCESS", run.message
+    off_to_the_side = [(wanted, turned) for wanted, turned in samples if abs(wanted) > 30.0]
+    assert any(wanted < 0 for wanted, _ in off_to_the_side) and any(wanted > 0 for wanted, _ in off_to_the_side)
+    # The arm follows it to either side (a re-aim waits for REAIM_YAW_DEG of change and takes 0.4 s: it lags).
+    assert min(turned for _, turned in samples) < -30.0 and max(turned for _, turned in samples) > 20.0
+    assert max(abs(turned) for _, turned in samples) <= FOCUS_CAMERA_YAW_DEG + 1.0
 
 
 def test_halting_stops_the_base_within_one_tick(corridor: str) -> None:

@@ -398,12 +398,14 @@ def test_astar_corner_to_corner_on_a_240_by_280_grid_is_fast() -> None:
 
 
 def test_a_search_ranks_goals_by_what_a_look_would_show_per_second_of_getting_there() -> None:
-    # A known 6 x 6 m room at 0.1 m, except an unknown strip along its east side. Two table tops are worth seeing
-    # (their staleness 1: unseen since the target went): a corner of one near the base (4 cells) and a whole one
-    # across the room (48 cells). Three goals: a revisit place by each, and a frontier by the unknown strip.
+    # A known, walled 6 x 6 m room at 0.1 m, except an unknown strip along its east wall. Two table tops are worth
+    # seeing (their staleness 1: unseen since the target went): a corner of one near the base (4 cells) and a whole
+    # one across the room (48 cells). Three goals: a revisit place by each, and a frontier by the unknown strip.
+    walls = np.zeros((60, 60), bool)
+    walls[[0, -1], :] = walls[:, [0, -1]] = True
     unknown = np.zeros((60, 60), bool)
-    unknown[55:, :] = True
-    costmap = costmap_of(np.zeros((60, 60), bool), unknown)
+    unknown[55:59, 1:59] = True
+    costmap = costmap_of(walls, unknown)
     staleness = np.full((60, 60), np.nan)
     staleness[10:12, 10:12] = 1.0  # the corner of a table near the base, the rest of it seen since
     staleness[12:20, 10:20] = 0.0
@@ -413,12 +415,36 @@ def test_a_search_ranks_goals_by_what_a_look_would_show_per_second_of_getting_th
     edge = FrontierGoal((54, 10), (5.45, 1.05), 1.0, 480, True, path_m=5.5)
     ranked = ranked_by_gain(costmap, [near, edge, far], staleness, view_radius=1.0, speed=0.5, look_s=10.0)
     # The whole table far away first (48 cells for 20 s), then the near corner (4 cells for 12 s); the frontier
-    # shows some 150 unknown cells, of which as many are expected to be table as among the known cells (114 of
-    # 3300): about 5 for 21 s, the least.
+    # shows some 150 unknown cells of the strip (the wall stops its look), of which as many are expected to be table
+    # as among the known cells (114 of 3100): about 5 for 21 s, the least.
     assert [g.xy for g in ranked] == [far.xy, near.xy, edge.xy]
     assert ranked[0].value == pytest.approx(48 / 20.0)
     assert ranked[1].value == pytest.approx(4 / 12.0)
     assert 0.1 < ranked[2].value < ranked[1].value
+
+
+def test_a_search_values_a_door_by_the_unseen_room_past_the_grids_edge() -> None:
+    # A known, walled 6 x 6 m room at 0.1 m with a 1 m door in its north wall, on the grid's edge: the memory's grid
+    # spans only what the camera saw, so the room beyond the door is not on it. A stale table top of 24 cells lies
+    # 5 m away; the frontier in the doorway 4 m away looks through it into the unseen room, which holds table tops
+    # as densely as the known room (148 support cells in 3400 known).
+    walls = np.zeros((60, 60), bool)
+    walls[[0, -1], :] = walls[:, [0, -1]] = True
+    unknown = np.zeros((60, 60), bool)
+    walls[25:35, -1] = False
+    unknown[25:35, -1] = True  # the doorway, never seen
+    costmap = costmap_of(walls, unknown)
+    staleness = np.full((60, 60), np.nan)
+    staleness[10:14, 10:16] = 1.0  # a table unseen since the target went
+    staleness[40:52, 10:20] = 0.0  # one seen since
+    table = FrontierGoal((12, 18), (1.25, 1.85), 0.9, 400, True, path_m=5.0, revisit=True)
+    door = FrontierGoal((30, 57), (3.05, 5.75), 1.0, 300, True, path_m=4.0)
+    ranked = ranked_by_gain(costmap, [table, door], staleness, view_radius=1.0, speed=0.5, look_s=10.0)
+    # The table: 24 cells for 20 s. The doorway: its look through the door sees several square metres past the
+    # grid's edge (its ten unknown cells alone would be worth less than one support cell).
+    assert [g.xy for g in ranked] == [door.xy, table.xy]
+    assert ranked[1].value == pytest.approx(24 / 20.0)
+    assert ranked[0].value > 1.5 * ranked[1].value
 
 
 def test_the_known_share_of_a_ring_counts_cells_outside_the_grid_as_unknown() -> None:
