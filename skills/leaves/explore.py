@@ -491,8 +491,8 @@ class Explore(SkillLeaf):
         """The search's staleness map on `grids` (`search_staleness`): the support cells not looked at from close
         since the target was last seen where it was (any time for a target never seen)."""
         if self.close_views is None:
-            self.close_views = CloseViews(grids.axes, PLAN_CELL_SIZE)
-        self.close_views.update(self.memory.observations)
+            self.close_views = CloseViews(grids.axes, PLAN_CELL_SIZE, up=grids.up, floor_height=grids.floor_height)
+        self.close_views.update(self.memory.observations, grids)
         since = -np.inf if self.lost_since is None else self.lost_since
         last_seen = self.memory.last_seen_map(PLAN_CELL_SIZE)
         return search_staleness(last_seen, self.close_views.on(grids), since, support_of(grids))

@@ -1,10 +1,13 @@
-"""Where the wrist camera has looked from close: the latest time each floor cell lay within `CLOSE_LOOK_M` of
-the camera inside its horizontal field of view (our addition to DREAM Sec. III-B's exploration).
+"""Where the wrist camera has looked from close: the latest time each floor cell's top lay within `CLOSE_LOOK_M` of
+the camera inside its field of view (our addition to DREAM Sec. III-B's exploration).
 
 The memory's last-seen map says when anything in a cell was seen, from up to its 3 m depth limit. A small
 object is a few pixels beyond about 2 m at 320 x 240, and the detector mostly misses it, so a table top seen only
-from farther has not been searched. The search for a target (`skills.navigation.search`) counts a table top as
-searched only where a frame had it this close.
+from farther has not been searched. Nor has one the camera passed with its view on the floor: a table's legs seen
+from 1 m at the driving pitch make its cells seen, but the top, and what stands on it, lay above the image. The
+search for a target (`skills.navigation.search`) counts a table top as searched only where a frame had it this
+close, and the point where an object on it would stand (the top the memory's grid has there, or `TOP_HEIGHT_M`
+where it has none, plus `OBJECT_RISE_M`) inside the image.
 
 The record is kept by the leaf across its runs, in world cells of the planning grid's size, and grows with the
 frames the memory stores (`CloseViews.update` reads those newer than the last it read): pruning bounds the
@@ -27,9 +30,12 @@ an 8 cm object 2 m away is about 9 pixels wide at 320 x 240, and one farther is 
 On S1 #2 the first look saw a table's top from 2.9 m just after the red pepper was put there, and the search for
 it never went back."""
 
-STEEP_VIEW = 0.2
-"""A camera whose optical axis has less than this horizontal component looks nearly straight down: the floor
-around it counts in every direction."""
+TOP_HEIGHT_M = 0.8
+"""Where the memory's grid has no height for a cell, its top is taken this high above the floor (m): a table's
+0.75 m, a counter's 0.9 m."""
+
+OBJECT_RISE_M = 0.04
+"""A small object on a top stands about this far (m) above it: the point of it that a frame must hold."""
 
 
 GROWTH_CELLS = 40
@@ -40,16 +46,27 @@ FRAMES_PER_BATCH = 32
 
 
 class CloseViews:
-    """The latest time each world cell lay within `radius` of the camera inside its horizontal field of view.
+    """The latest time each world cell's top lay within `radius` of the camera inside its field of view.
 
     Args:
         axes: (2, 3) unit vectors of the floor plane (`GridMaps.axes`).
         cell_size: metres per cell (the planning grid's).
-        radius: how near a view must be (m).
+        radius: how near a view must be (m, on the floor plane).
+        up: the unit vector normal to the floor (`GridMaps.up`; the cross product of `axes` if not given).
+        floor_height: the floor's height along `up` (`GridMaps.floor_height`).
     """
 
-    def __init__(self, axes: np.ndarray, cell_size: float, radius: float = CLOSE_LOOK_M) -> None:
+    def __init__(
+        self,
+        axes: np.ndarray,
+        cell_size: float,
+        radius: float = CLOSE_LOOK_M,
+        up: np.ndarray | None = None,
+        floor_height: float = 0.0,
+    ) -> None:
         self.axes = np.asarray(axes, np.float64)
+        self.up = np.cross(self.axes[0], self.axes[1]) if up is None else np.asarray(up, np.float64)
+        self.floor_height = float(floor_height)
         self.cell_size = float(cell_size)
         self.radius = float(radius)
         self.times: np.ndarray = np.full((0, 0), np.nan)
@@ -58,31 +75,55 @@ class CloseViews:
         r = int(np.ceil(radius / cell_size))
         self._offsets = np.mgrid[-r : r + 1, -r : r + 1].reshape(2, -1).T  # (k, 2) window around a camera
 
-    def update(self, observations: Iterable[Any]) -> int:
+    def update(self, observations: Iterable[Any], grids: GridMaps | None = None) -> int:
         """Add the stored frames newer than the last one added (`obs_id`, `pose`, `intrinsics`, `image_shape`,
-        `timestamp` each); returns how many."""
+        `timestamp` each); returns how many.
+
+        Args:
+            observations: the memory's stored observations.
+            grids: the memory's 2D maps of this cell size, whose `max_height` says how high each cell's top is
+                (`TOP_HEIGHT_M` where it does not say, or without them).
+        """
         frames = [o for o in observations if o.obs_id > self.last_id]
         if not frames:
             return 0
         self.last_id = max(o.obs_id for o in frames)
         for start in range(0, len(frames), FRAMES_PER_BATCH):
-            self._add(frames[start : start + FRAMES_PER_BATCH])
+            self._add(frames[start : start + FRAMES_PER_BATCH], grids)
         return len(frames)
 
-    def _add(self, frames: list[Any]) -> None:
+    def _add(self, frames: list[Any], grids: GridMaps | None) -> None:
         poses = np.array([o.pose for o in frames], np.float64)
-        centre = poses[:, :3, 3] @ self.axes.T  # the cameras on the floor plane
-        forward = poses[:, :3, 2] @ self.axes.T
-        norm = np.linalg.norm(forward, axis=1, keepdims=True)
-        forward /= np.maximum(norm, 1e-9)
-        half = np.array([np.arctan2(o.image_shape[1] / 2.0, o.intrinsics[0, 0]) for o in frames])
+        position = poses[:, :3, 3]
+        centre = position @ self.axes.T  # the cameras on the floor plane
         cells = np.floor(centre / self.cell_size).astype(np.int64)[:, None, :] + self._offsets[None]  # (f, k, 2)
-        offset = (cells + 0.5) * self.cell_size - centre[:, None, :]
-        dist = np.linalg.norm(offset, axis=-1)
-        ahead = np.einsum("fkd,fd->fk", offset, forward) >= dist * np.cos(half)[:, None]
-        seen = (dist <= self.radius) & (ahead | (norm[:, 0] < STEEP_VIEW)[:, None])
+        plane = (cells + 0.5) * self.cell_size
+        near = np.linalg.norm(plane - centre[:, None, :], axis=-1) <= self.radius
+        # Where an object on each cell's top would stand, in each camera's frame.
+        height = self.floor_height + self._tops(cells, grids) + OBJECT_RISE_M
+        points = plane @ self.axes + height[..., None] * self.up  # (f, k, 3)
+        local = np.einsum("fkd,fdc->fkc", points - position[:, None, :], poses[:, :3, :3])
+        z = local[..., 2]
+        k = np.array([o.intrinsics for o in frames], np.float64)  # (f, 3, 3)
+        shape = np.array([o.image_shape[:2] for o in frames], np.float64)  # (f, 2): rows, columns
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = k[:, 0, 0, None] * local[..., 0] / z + k[:, 0, 2, None]
+            v = k[:, 1, 1, None] * local[..., 1] / z + k[:, 1, 2, None]
+        inside = (z > 0) & (u >= 0) & (u < shape[:, 1, None]) & (v >= 0) & (v < shape[:, 0, None])
+        seen = near & inside
         times = np.broadcast_to(np.array([o.timestamp for o in frames], np.float64)[:, None], seen.shape)
         self._record(cells[seen], times[seen])
+
+    def _tops(self, cells: np.ndarray, grids: GridMaps | None) -> np.ndarray:
+        """(f, k) height above the floor of each world cell's top: the grid's `max_height`, else `TOP_HEIGHT_M`."""
+        tops = np.full(cells.shape[:2], TOP_HEIGHT_M)
+        if grids is None or abs(grids.cell_size - self.cell_size) > 1e-9:
+            return tops
+        ij = cells - np.rint(np.asarray(grids.origin) / self.cell_size).astype(np.int64)
+        ni, nj = grids.shape
+        ok = (ij[..., 0] >= 0) & (ij[..., 0] < ni) & (ij[..., 1] >= 0) & (ij[..., 1] < nj)
+        known = np.asarray(grids.max_height, np.float64)[np.clip(ij[..., 0], 0, ni - 1), np.clip(ij[..., 1], 0, nj - 1)]
+        return np.where(ok & np.isfinite(known), known, tops)
 
     def _record(self, cells: np.ndarray, times: np.ndarray) -> None:
         if not cells.size:
@@ -144,4 +185,4 @@ def search_staleness(last_seen: np.ndarray, close: np.ndarray, since: float, whe
     return np.where(np.asarray(where, bool) & ~np.isnan(last_seen), stale, np.nan)
 
 
-__all__ = ["CLOSE_LOOK_M", "CloseViews", "search_staleness"]
+__all__ = ["CLOSE_LOOK_M", "OBJECT_RISE_M", "TOP_HEIGHT_M", "CloseViews", "search_staleness"]

@@ -51,6 +51,7 @@ def visible_unknown(
     near: float = GAIN_NEAR_M,
     far: float = GAIN_FAR_M,
     rays: int = GAIN_RAYS,
+    unknown: np.ndarray | None = None,
 ) -> np.ndarray:
     """(k,) square metres of unknown floor that a look around from each cell would see.
 
@@ -60,6 +61,7 @@ def visible_unknown(
         near: the nearest distance a look sees (m).
         far: the farthest (m).
         rays: rays per cell, evenly spread over the full circle.
+        unknown: (ni, nj) bool, the cells to count as unknown (the grid's own unknown cells if not given).
 
     Raises:
         ValueError: `near` is negative or not below `far`, or `rays` is under 8.
@@ -80,7 +82,7 @@ def visible_unknown(
     offsets = np.stack([np.outer(np.cos(angles), radii), np.outer(np.sin(angles), radii)], axis=-1)  # (R, S, 2)
     # A sample at radius r stands for the ring sector r dθ dr around it.
     area = np.where(radii >= near, radii * (2 * math.pi / rays) * step, 0.0)
-    unknown = np.asarray(grids.unknown, bool)
+    unknown = np.asarray(grids.unknown if unknown is None else unknown, bool)
     obstacle = np.asarray(grids.obstacle, bool)
     ni, nj = unknown.shape
     out = np.zeros(len(cells))

@@ -14,8 +14,10 @@ few cells of one beside the base, and a small frontier speck does not outrank a 
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
+import cv2
 import numpy as np
 
 from memory.maps2d import GridMaps
@@ -31,6 +33,9 @@ from skills.navigation.frontier import (
 )
 from skills.navigation.gain import LOOK_TIME_S, SEARCH_SPEED_M_S, gain_rate, visible_unknown
 from skills.navigation.planner import on_grid
+
+UNSEEN_REGION_M = 0.7
+"""The narrowest unknown region (m) whose unseen floor counts towards a frontier's gain: a table's short side."""
 
 GAIN_BLOCK_M = 0.25
 """Frontier cells within one block of this size (m) share one look's count of unknown floor (`frontier_views`)."""
@@ -139,6 +144,19 @@ def ranked_by_gain(
     return sorted(ranked, key=lambda goal: (-goal.value, goal.path_cost))
 
 
+def unseen_regions(unknown: np.ndarray, cell_size: float, width: float = UNSEEN_REGION_M) -> np.ndarray:
+    """(ni, nj) bool: the unknown cells of regions at least `width` across (a morphological opening with a disc of
+    that diameter, past the grid's edge counting as unknown). The slivers of floor a look left unseen behind
+    furniture inside a mapped room hold no table: the tables there are on the map; a region wide enough for one
+    (a room not seen yet, the space past a door) may."""
+    mask = np.asarray(unknown, np.uint8)
+    radius = max(1, math.ceil(width / (2.0 * cell_size)))
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+    padded = cv2.copyMakeBorder(mask, radius, radius, radius, radius, cv2.BORDER_CONSTANT, value=1)
+    opened = cv2.morphologyEx(padded, cv2.MORPH_OPEN, disc, borderType=cv2.BORDER_CONSTANT, borderValue=1)
+    return opened[radius:-radius, radius:-radius].astype(bool) & np.asarray(unknown, bool)
+
+
 def frontier_views(costmap: Costmap, cells: list[tuple[int, int]]) -> dict[tuple[int, int], float]:
     """Per frontier cell, how many cells of unknown floor a look from there would see (`gain.visible_unknown`).
 
@@ -152,7 +170,8 @@ def frontier_views(costmap: Costmap, cells: list[tuple[int, int]]) -> dict[tuple
     for cell in cells:
         first.setdefault((cell[0] // block, cell[1] // block), (int(cell[0]), int(cell[1])))
     keys = list(first)
-    areas = visible_unknown(costmap, np.array([first[k] for k in keys], np.int64))
+    regions = unseen_regions(costmap.grids.unknown, costmap.grids.cell_size)
+    areas = visible_unknown(costmap, np.array([first[k] for k in keys], np.int64), unknown=regions)
     per_block = dict(zip(keys, areas / costmap.grids.cell_size**2, strict=True))
     return {cell: float(per_block[(cell[0] // block, cell[1] // block)]) for cell in cells}
 
@@ -160,8 +179,10 @@ def frontier_views(costmap: Costmap, cells: list[tuple[int, int]]) -> dict[tuple
 __all__ = [
     "GAIN_BLOCK_M",
     "MIN_SUPPORT_CELLS",
+    "UNSEEN_REGION_M",
     "frontier_views",
     "ranked_by_gain",
     "search_goals",
     "support_of",
+    "unseen_regions",
 ]

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import statistics
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -415,12 +416,20 @@ def test_a_search_ranks_goals_by_what_a_look_would_show_per_second_of_getting_th
     edge = FrontierGoal((54, 10), (5.45, 1.05), 1.0, 480, True, path_m=5.5)
     ranked = ranked_by_gain(costmap, [near, edge, far], staleness, view_radius=1.0, speed=0.5, look_s=10.0)
     # The whole table far away first (48 cells for 20 s), then the near corner (4 cells for 12 s); the frontier
-    # shows some 150 unknown cells of the strip (the wall stops its look), of which as many are expected to be table
-    # as among the known cells (114 of 3100): about 5 for 21 s, the least.
+    # looks at a strip 0.4 m wide between known floor and the wall, too narrow to hide a table: nothing.
     assert [g.xy for g in ranked] == [far.xy, near.xy, edge.xy]
     assert ranked[0].value == pytest.approx(48 / 20.0)
     assert ranked[1].value == pytest.approx(4 / 12.0)
-    assert 0.1 < ranked[2].value < ranked[1].value
+    assert ranked[2].value == 0.0
+    # Unseen 1.2 m deep, the strip may hold one, as densely as the known room holds its tops (114 in 2900 cells):
+    # some 460 cells a look would see (the wall stops it), about 18 for 21 s.
+    deep = np.zeros((60, 60), bool)
+    deep[47:59, 1:59] = True
+    edge = replace(edge, cell=(46, 10), xy=(4.65, 1.05))
+    ranked = ranked_by_gain(
+        costmap_of(walls, deep), [near, edge, far], staleness, view_radius=1.0, speed=0.5, look_s=10.0
+    )
+    assert [g.xy for g in ranked] == [far.xy, edge.xy, near.xy]
 
 
 def test_a_search_values_a_door_by_the_unseen_room_past_the_grids_edge() -> None:
@@ -459,19 +468,34 @@ def test_the_known_share_of_a_ring_counts_cells_outside_the_grid_as_unknown() ->
 
 
 class _Frame:
-    """What `CloseViews` reads of a stored observation: a camera at (x, y) 1 m up, looking along `yaw` (pitched 30°
-    down), 320 x 240 with a 69° horizontal field of view, taken at time `t`."""
+    """What `CloseViews` reads of a stored observation: a camera at (x, y) `height` m up, looking along `yaw`
+    pitched `pitch` degrees down, 320 x 240 with a 69° horizontal field of view (or, with `sim_camera`, the robot
+    model's 640 x 480 with 55° by 43°), taken at time `t`."""
 
-    def __init__(self, obs_id: int, x: float, y: float, yaw: float, t: float) -> None:
-        pitch = math.radians(30.0)
-        forward = np.array([math.cos(yaw) * math.cos(pitch), math.sin(yaw) * math.cos(pitch), -math.sin(pitch)])
+    def __init__(
+        self,
+        obs_id: int,
+        x: float,
+        y: float,
+        yaw: float,
+        t: float,
+        pitch: float = 30.0,
+        height: float = 1.0,
+        sim_camera: bool = False,
+    ) -> None:
+        down = math.radians(pitch)
+        forward = np.array([math.cos(yaw) * math.cos(down), math.sin(yaw) * math.cos(down), -math.sin(down)])
         right = np.array([math.sin(yaw), -math.cos(yaw), 0.0])
         self.obs_id = obs_id
         self.pose = np.eye(4)
         self.pose[:3, 0], self.pose[:3, 1], self.pose[:3, 2] = right, np.cross(forward, right), forward
-        self.pose[:3, 3] = (x, y, 1.0)
-        self.intrinsics = np.array([[232.0, 0.0, 160.0], [0.0, 232.0, 120.0], [0.0, 0.0, 1.0]])
-        self.image_shape = (240, 320)
+        self.pose[:3, 3] = (x, y, height)
+        if sim_camera:
+            self.intrinsics = np.array([[615.0, 0.0, 320.0], [0.0, 615.0, 240.0], [0.0, 0.0, 1.0]])
+            self.image_shape = (480, 640)
+        else:
+            self.intrinsics = np.array([[232.0, 0.0, 160.0], [0.0, 232.0, 120.0], [0.0, 0.0, 1.0]])
+            self.image_shape = (240, 320)
         self.timestamp = t
 
 
@@ -499,3 +523,23 @@ def test_a_search_counts_a_table_top_as_looked_at_only_from_a_close_view() -> No
     assert never[35, 30] == 0.0 and never[40, 30] == 0.0 and never[30, 5] == 1.0
     # the record does not depend on the memory's history: frames pruned since are still counted
     assert views.update([]) == 0 and search_staleness(last_seen, views.on(grids), -np.inf, tops)[35, 30] == 0.0
+
+
+def test_a_table_top_the_camera_passed_with_its_view_on_the_floor_is_not_searched() -> None:
+    # A table 0.75 m high from 0.7 m to 1.7 m ahead of the camera, 0.92 m up, looking along it. At the driving
+    # pitch (30° down) the frame holds the table's near edge, but an object on its far half stands above the image
+    # (6° below the horizon; the view starts 8.7° below): its legs seen make its cells seen, not its top searched.
+    # At the look's 15° the whole top is in view.
+    obstacle = np.zeros((60, 60), bool)
+    obstacle[15:25, 25:35] = True  # x 1.5 to 2.5 m, y 2.5 to 3.5 m
+    grids = GridMaps.from_obstacles(obstacle, CELL, obstacle_height=0.75)
+    for pitch, far_half_searched in ((30.0, False), (15.0, True)):
+        views = CloseViews(grids.axes, CELL, radius=2.0, up=grids.up, floor_height=grids.floor_height)
+        views.update([_Frame(0, 0.8, 3.0, 0.0, 5.0, pitch=pitch, height=0.92, sim_camera=True)], grids)
+        looked = ~np.isnan(views.on(grids))
+        assert looked[15, 30]  # (1.55, 3.05): the near edge, 0.75 m ahead
+        assert looked[22, 30] == far_half_searched  # (2.25, 3.05): 1.45 m ahead
+    # Without the grid's heights, a top is taken 0.8 m up: the same.
+    views = CloseViews(grids.axes, CELL, radius=2.0)
+    views.update([_Frame(0, 0.8, 3.0, 0.0, 5.0, pitch=30.0, height=0.92, sim_camera=True)])
+    assert np.isnan(views.on(grids)[22, 30])
