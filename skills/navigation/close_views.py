@@ -7,12 +7,13 @@ from farther has not been searched. Nor has one the camera passed with its view 
 from 1 m at the driving pitch make its cells seen, but the top, and what stands on it, lay above the image. The
 search for a target (`skills.navigation.search`) counts a table top as searched only where a frame had it this
 close, and the point where an object on it would stand (the top the memory's grid has there, or `TOP_HEIGHT_M`
-where it has none, plus `OBJECT_RISE_M`) inside the image.
+where it has none, plus `OBJECT_RISE_M`) inside the image with nothing in front of it in the frame's depth (from
+the west, S2's table_3 shows only past chair_7's back: a look from there has not searched its top).
 
 The record is kept by the leaf across its runs, in world cells of the planning grid's size, and grows with the
 frames the memory stores (`CloseViews.update` reads those newer than the last it read): pruning bounds the
-memory's history, not this record. Walls are not taken into account (a view through a wall counts); the cells
-of the memory's maps are what a search looks at, and those were seen.
+memory's history, not this record. What stands between (a wall, a chair's back) hides a top where the frame's
+stored depth shows it; a frame whose depth the memory dropped hides nothing.
 """
 
 from __future__ import annotations
@@ -33,6 +34,10 @@ it never went back."""
 TOP_HEIGHT_M = 0.8
 """Where the memory's grid has no height for a cell, its top is taken this high above the floor (m): a table's
 0.75 m, a counter's 0.9 m."""
+
+OCCLUSION_TOLERANCE_M = 0.15
+"""A frame's depth nearer than a top's point by more than this (m) hides it (the noise of a depth camera at 2 m
+is a few centimetres)."""
 
 OBJECT_RISE_M = 0.04
 """A small object on a top stands about this far (m) above it: the point of it that a frame must hold."""
@@ -110,9 +115,28 @@ class CloseViews:
             u = k[:, 0, 0, None] * local[..., 0] / z + k[:, 0, 2, None]
             v = k[:, 1, 1, None] * local[..., 1] / z + k[:, 1, 2, None]
         inside = (z > 0) & (u >= 0) & (u < shape[:, 1, None]) & (v >= 0) & (v < shape[:, 0, None])
-        seen = near & inside
+        seen = near & inside & ~self._hidden(frames, u, v, z, inside)
         times = np.broadcast_to(np.array([o.timestamp for o in frames], np.float64)[:, None], seen.shape)
         self._record(cells[seen], times[seen])
+
+    def _hidden(self, frames: list[Any], u: np.ndarray, v: np.ndarray, z: np.ndarray, inside: np.ndarray) -> np.ndarray:
+        """(f, k) bool: the points inside each frame that its stored depth shows something in front of (nearer by
+        more than `OCCLUSION_TOLERANCE_M`): a chair's back before the table top. A frame without depth hides
+        nothing."""
+        hidden = np.zeros(z.shape, bool)
+        for n, frame in enumerate(frames):
+            decode = getattr(frame, "decode_depth_strided", None)
+            depth = decode() if decode is not None else None
+            if depth is None:
+                continue
+            stride = max(1, int(getattr(frame, "depth_stride", 1)))
+            rows, cols = depth.shape
+            ok = inside[n]
+            i = np.clip((v[n][ok] / stride).astype(np.int64), 0, rows - 1)
+            j = np.clip((u[n][ok] / stride).astype(np.int64), 0, cols - 1)
+            d = depth[i, j]
+            hidden[n, np.flatnonzero(ok)] = (d > 0) & (d < z[n][ok] - OCCLUSION_TOLERANCE_M)
+        return hidden
 
     def _tops(self, cells: np.ndarray, grids: GridMaps | None) -> np.ndarray:
         """(f, k) height above the floor of each world cell's top: the grid's `max_height`, else `TOP_HEIGHT_M`."""
@@ -185,4 +209,4 @@ def search_staleness(last_seen: np.ndarray, close: np.ndarray, since: float, whe
     return np.where(np.asarray(where, bool) & ~np.isnan(last_seen), stale, np.nan)
 
 
-__all__ = ["CLOSE_LOOK_M", "OBJECT_RISE_M", "TOP_HEIGHT_M", "CloseViews", "search_staleness"]
+__all__ = ["CLOSE_LOOK_M", "OBJECT_RISE_M", "OCCLUSION_TOLERANCE_M", "TOP_HEIGHT_M", "CloseViews", "search_staleness"]

@@ -470,7 +470,7 @@ def test_the_known_share_of_a_ring_counts_cells_outside_the_grid_as_unknown() ->
 class _Frame:
     """What `CloseViews` reads of a stored observation: a camera at (x, y) `height` m up, looking along `yaw`
     pitched `pitch` degrees down, 320 x 240 with a 69° horizontal field of view (or, with `sim_camera`, the robot
-    model's 640 x 480 with 55° by 43°), taken at time `t`."""
+    model's 640 x 480 with 55° by 43°), taken at time `t`, with `depth` stored (strided) or none."""
 
     def __init__(
         self,
@@ -482,6 +482,7 @@ class _Frame:
         pitch: float = 30.0,
         height: float = 1.0,
         sim_camera: bool = False,
+        depth: np.ndarray | None = None,
     ) -> None:
         down = math.radians(pitch)
         forward = np.array([math.cos(yaw) * math.cos(down), math.sin(yaw) * math.cos(down), -math.sin(down)])
@@ -497,6 +498,11 @@ class _Frame:
             self.intrinsics = np.array([[232.0, 0.0, 160.0], [0.0, 232.0, 120.0], [0.0, 0.0, 1.0]])
             self.image_shape = (240, 320)
         self.timestamp = t
+        self.depth = depth  # the stored (strided) depth, metres
+        self.depth_stride = 1 if depth is None else self.image_shape[0] // depth.shape[0]
+
+    def decode_depth_strided(self) -> np.ndarray | None:
+        return self.depth
 
 
 def test_a_search_counts_a_table_top_as_looked_at_only_from_a_close_view() -> None:
@@ -543,3 +549,19 @@ def test_a_table_top_the_camera_passed_with_its_view_on_the_floor_is_not_searche
     views = CloseViews(grids.axes, CELL, radius=2.0)
     views.update([_Frame(0, 0.8, 3.0, 0.0, 5.0, pitch=30.0, height=0.92, sim_camera=True)])
     assert np.isnan(views.on(grids)[22, 30])
+
+
+def test_a_table_top_behind_a_chairs_back_is_not_searched_from_there() -> None:
+    # The table of the test before, looked at from 0.8 m at the look's 15°: the frame's depth shows a chair's back
+    # 0.5 m ahead over the left half of the image, where the table top's north half projects: that half is not
+    # searched from here; the other half is.
+    obstacle = np.zeros((60, 60), bool)
+    obstacle[15:25, 25:35] = True
+    grids = GridMaps.from_obstacles(obstacle, CELL, obstacle_height=0.75)
+    depth = np.full((160, 214), 2.5, np.float32)  # 640 x 480 at stride 3: the far wall
+    depth[:, :107] = 0.5  # the chair's back fills the image's left half (the table's north half, y > 3 m)
+    views = CloseViews(grids.axes, CELL, radius=2.0, up=grids.up, floor_height=grids.floor_height)
+    views.update([_Frame(0, 0.8, 3.0, 0.0, 5.0, pitch=15.0, height=0.92, sim_camera=True, depth=depth)], grids)
+    looked = ~np.isnan(views.on(grids))
+    assert not looked[20, 33]  # (2.05, 3.35): left of the view's centre line, behind the chair
+    assert looked[20, 27]  # (2.05, 2.75): right of it, in the clear
