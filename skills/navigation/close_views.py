@@ -82,12 +82,16 @@ class CloseViews:
 
     def update(self, observations: Iterable[Any], grids: GridMaps | None = None) -> int:
         """Add the stored frames newer than the last one added (`obs_id`, `pose`, `intrinsics`, `image_shape`,
-        `timestamp` each); returns how many.
+        `timestamp`, `depth_stride` and `decode_depth_strided` each, as `memory.observations.Observation` has);
+        returns how many.
 
         Args:
             observations: the memory's stored observations.
             grids: the memory's 2D maps of this cell size, whose `max_height` says how high each cell's top is
                 (`TOP_HEIGHT_M` where it does not say, or without them).
+
+        Raises:
+            ValueError: `grids` has another cell size.
         """
         frames = [o for o in observations if o.obs_id > self.last_id]
         if not frames:
@@ -115,21 +119,21 @@ class CloseViews:
             u = k[:, 0, 0, None] * local[..., 0] / z + k[:, 0, 2, None]
             v = k[:, 1, 1, None] * local[..., 1] / z + k[:, 1, 2, None]
         inside = (z > 0) & (u >= 0) & (u < shape[:, 1, None]) & (v >= 0) & (v < shape[:, 0, None])
-        seen = near & inside & ~self._hidden(frames, u, v, z, inside)
+        candidates = near & inside
+        seen = candidates & ~self._hidden(frames, u, v, z, candidates)
         times = np.broadcast_to(np.array([o.timestamp for o in frames], np.float64)[:, None], seen.shape)
         self._record(cells[seen], times[seen])
 
     def _hidden(self, frames: list[Any], u: np.ndarray, v: np.ndarray, z: np.ndarray, inside: np.ndarray) -> np.ndarray:
-        """(f, k) bool: the points inside each frame that its stored depth shows something in front of (nearer by
-        more than `OCCLUSION_TOLERANCE_M`): a chair's back before the table top. A frame without depth hides
-        nothing."""
+        """(f, k) bool: of the points `inside` each frame, those its stored depth shows something in front of
+        (nearer by more than `OCCLUSION_TOLERANCE_M`): a chair's back before the table top. A frame whose depth
+        the memory dropped hides nothing."""
         hidden = np.zeros(z.shape, bool)
         for n, frame in enumerate(frames):
-            decode = getattr(frame, "decode_depth_strided", None)
-            depth = decode() if decode is not None else None
+            depth = frame.decode_depth_strided()
             if depth is None:
                 continue
-            stride = max(1, int(getattr(frame, "depth_stride", 1)))
+            stride = max(1, int(frame.depth_stride))
             rows, cols = depth.shape
             ok = inside[n]
             i = np.clip((v[n][ok] / stride).astype(np.int64), 0, rows - 1)
@@ -141,8 +145,10 @@ class CloseViews:
     def _tops(self, cells: np.ndarray, grids: GridMaps | None) -> np.ndarray:
         """(f, k) height above the floor of each world cell's top: the grid's `max_height`, else `TOP_HEIGHT_M`."""
         tops = np.full(cells.shape[:2], TOP_HEIGHT_M)
-        if grids is None or abs(grids.cell_size - self.cell_size) > 1e-9:
+        if grids is None:
             return tops
+        if abs(grids.cell_size - self.cell_size) > 1e-9:
+            raise ValueError(f"grids of {grids.cell_size} m cells; expected the record's {self.cell_size} m")
         ij = cells - np.rint(np.asarray(grids.origin) / self.cell_size).astype(np.int64)
         ni, nj = grids.shape
         ok = (ij[..., 0] >= 0) & (ij[..., 0] < ni) & (ij[..., 1] >= 0) & (ij[..., 1] < nj)
