@@ -48,7 +48,9 @@ class NavigationConfig:
             `skills.navigation.search`): frontiers and the table tops not yet looked at from within 2 m, ranked by
             what a look shows per second; False (the default): the paper's frontier score until the target goes.
             Off because it measured worse: 6/17 against 8/17 on the navigation benchmark's first 17 trials
-            (S2 1/5 against 3/5, S3 1/5 against 2/5; S1 4/5 against 3/5).
+            (S2 1/5 against 3/5, S3 1/5 against 2/5; S1 4/5 against 3/5); again on its 20 trials, with a look
+            that weighted the tops not yet searched (not kept): 13/20 against 15/20 (S2 4/5 both, S3 3/5 against
+            4/5, S4 1/5 against 2/5).
         frontier_gain: rank frontier goals by their score times the unknown floor a look from there would see per
             second of getting there and looking (our addition, `skills.navigation.gain`); False (the default): by
             score less `distance_weight` per metre of path. Off because it measured worse: 7/20 against 8/20 on

@@ -156,7 +156,8 @@ class Navigate(SkillLeaf):
         super().__init__(name)
         #: Where the base touched what the map did not show, kept across runs (`PlanningMap.contacts`).
         self.contacts: list[tuple[float, float]] = []
-        #: Docking places whose turn to face the target met furniture, and the target they were for.
+        #: Docking places whose turn to face the target met furniture, or whose looks never had it in full view,
+        #: and the target they were for.
         self.bad_docks: list[tuple[float, float]] = []
         self.bad_docks_for: tuple[float, float] | None = None
         self.stats: dict[str, int] = {
@@ -186,8 +187,9 @@ class Navigate(SkillLeaf):
         self.phase = "drive"
         self.cycle = 0
         self.blocked_in_row = 0
-        # Docking places whose turn to face the target met furniture: not chosen again while the target stays
-        # where it was (kept across runs, as the contacts are: a retry would dock there again).
+        # Docking places whose turn to face the target met furniture, or whose looks never showed it: not chosen
+        # again while the target stays where it was (kept across runs, as the contacts are: a retry would dock
+        # there again).
         if self.bad_docks_for is None or self.target.distance_xy(self.bad_docks_for) > self.cfg.stale_distance:
             self.bad_docks = []
         self.bad_docks_for = self.target.xy
@@ -586,6 +588,11 @@ class Navigate(SkillLeaf):
                 # The turns towards it met furniture and no frame had it in view: nothing says it went (judging it
                 # gone rejected the very place where S1's blue mug stood, and the search never came back).
                 self.fail("blocked", f"{message}: the camera never faced it")
+            # Not judged gone, yet not in full view from here (hidden behind something else on the counter, or
+            # the cache off by the drift): the tree's next try docks elsewhere, not here again (S2 #0 docked
+            # three times at one place, whose view a bowl blocked, and the tree gave up).
+            self.bad_docks.append(self._base_xy())
+            del self.bad_docks[:-MAX_BAD_DOCKS]
             self.fail("not_found", message)
         self._next_look()
         self.feedback(f"at the docking point: {why}, look {self.look + 1}/{len(ADJUSTMENTS)}")

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from dream_bt.nodes.action_node import LeafFailure
 from dream_bt.testing.leaf import LeafRun, tick_leaf
 from dream_bt.testing.sim import in_slam_frame, sim_session, true_base_pose, true_position
 from drivers.interfaces import Pose2D
@@ -27,10 +28,10 @@ from memory.maps2d import GridMaps
 from skills.camera_view import ARM_YAW_JOINT, yaw_towards
 from skills.config import NavigationConfig
 from skills.leaves.navigate import FOCUS_CAMERA_YAW_DEG, Navigate
-from skills.navigation.approach import approach_path, pitch_towards
+from skills.navigation.approach import ADJUSTMENTS, approach_path, pitch_towards
 from skills.navigation.astar import UnreachableError
 from skills.navigation.costmap import build_costmap
-from skills.navigation.docking import plan_docking
+from skills.navigation.docking import docking_path, plan_docking
 from skills.navigation.planner import PlanningMap, padded
 from skills.observe import box_fully_visible
 from skills.session import SimSession
@@ -425,3 +426,22 @@ def test_a_target_refined_to_just_inside_the_arrival_distance_is_docked_at_again
     leaf.motion = SimpleNamespace(pose=lambda: Pose2D(0.4, 1.5, 0.0))
     leaf.planning, leaf.closer = SimpleNamespace(costmap=lambda pose: walled), 0
     assert leaf._closer_dock(0.95) is None
+
+
+def test_a_docking_place_whose_looks_never_showed_the_target_is_not_docked_at_again() -> None:
+    # The last look from the docking point: the target was verified once, cut by the border, never in full view
+    # (a bowl in front of it). Not gone, so the tree retries; the retry must look from elsewhere.
+    leaf = Navigate("navigate")
+    leaf.bad_docks, leaf.look = [], len(ADJUSTMENTS) - 1
+    leaf.dock_sightings, leaf.dock_expected, leaf.turn_blocked = 1, 3, False
+    leaf.target = Target("hamburger", (4.0, 11.5, 0.9))
+    leaf.motion = SimpleNamespace(pose=lambda: Pose2D(3.9, 10.75, 1.6))
+    with pytest.raises(LeafFailure) as failure:
+        leaf._look_again("cut by the image border")
+    assert failure.value.reason == "not_found"
+    assert leaf.bad_docks == [(3.9, 10.75)]
+    costmap = build_costmap(_open_grid(), half_width=0.25, footprint_margin=0.05)
+    target = Target("cup", (1.95, 1.5, 0.8))
+    first = docking_path(costmap, (1.0, 1.5), target, NavigationConfig())[-1]
+    again = docking_path(costmap, (1.0, 1.5), target, NavigationConfig(), [tuple(first)])[-1]
+    assert math.dist(first, again) >= 0.4 and math.dist(again, target.xy) <= 0.85
