@@ -502,8 +502,7 @@ class Navigate(SkillLeaf):
                 if self.redocks < MAX_BLOCKED:
                     # Every look from here turns the same way into the same furniture: dock elsewhere.
                     self.redocks += 1
-                    self.bad_docks.append(self._base_xy())
-                    del self.bad_docks[:-MAX_BAD_DOCKS]
+                    self._avoid_dock_here()
                     self.phase = "drive"
                     self.final = False
                     self.vote.reset()
@@ -591,8 +590,7 @@ class Navigate(SkillLeaf):
             # Not judged gone, yet not in full view from here (hidden behind something else on the counter, or
             # the cache off by the drift): the tree's next try docks elsewhere, not here again (S2 #0 docked
             # three times at one place, whose view a bowl blocked, and the tree gave up).
-            self.bad_docks.append(self._base_xy())
-            del self.bad_docks[:-MAX_BAD_DOCKS]
+            self._avoid_dock_here()
             self.fail("not_found", message)
         self._next_look()
         self.feedback(f"at the docking point: {why}, look {self.look + 1}/{len(ADJUSTMENTS)}")
@@ -611,6 +609,12 @@ class Navigate(SkillLeaf):
         frame = image.color if image.color is not None else image.depth
         height, width = np.asarray(frame).shape[:2]
         return box_fully_visible(found.box, width, height)
+
+    def _avoid_dock_here(self) -> None:
+        """Keep where the base stands as a bad docking place (the newest `MAX_BAD_DOCKS`), for the replans and the
+        tree's next tries while the target stays put."""
+        self.bad_docks.append(self._base_xy())
+        del self.bad_docks[:-MAX_BAD_DOCKS]
 
     def _base_xy(self) -> tuple[float, float]:
         pose = self.motion.pose()

@@ -147,9 +147,7 @@ class CloseViews:
         tops = np.full(cells.shape[:2], TOP_HEIGHT_M)
         if grids is None:
             return tops
-        if abs(grids.cell_size - self.cell_size) > 1e-9:
-            raise ValueError(f"grids of {grids.cell_size} m cells; expected the record's {self.cell_size} m")
-        ij = cells - np.rint(np.asarray(grids.origin) / self.cell_size).astype(np.int64)
+        ij = cells - self._origin_of(grids)
         ni, nj = grids.shape
         ok = (ij[..., 0] >= 0) & (ij[..., 0] < ni) & (ij[..., 1] >= 0) & (ij[..., 1] < nj)
         known = np.asarray(grids.max_height, np.float64)[np.clip(ij[..., 0], 0, ni - 1), np.clip(ij[..., 1], 0, nj - 1)]
@@ -177,18 +175,27 @@ class CloseViews:
         order = np.argsort(times)  # the latest time of each cell is written last
         view[flat[order]] = times[order]
 
-    def on(self, grids: GridMaps) -> np.ndarray:
-        """The record on `grids` (of this cell size; NaN where never looked at from close).
+    def _origin_of(self, grids: GridMaps) -> np.ndarray:
+        """(2,) the world cell of `grids`'s cell [0, 0].
 
         Raises:
             ValueError: `grids` has another cell size.
         """
         if abs(grids.cell_size - self.cell_size) > 1e-9:
             raise ValueError(f"grids of {grids.cell_size} m cells; expected the record's {self.cell_size} m")
+        return np.rint(np.asarray(grids.origin) / self.cell_size).astype(np.int64)
+
+    def on(self, grids: GridMaps) -> np.ndarray:
+        """The record on `grids` (of this cell size; NaN where never looked at from close).
+
+        Raises:
+            ValueError: `grids` has another cell size.
+        """
+        origin = self._origin_of(grids)
         out = np.full(grids.shape, np.nan)
         if not self.times.size:
             return out
-        start = np.rint(np.asarray(grids.origin) / self.cell_size).astype(np.int64) - self.corner
+        start = origin - self.corner
         i0, j0 = max(0, -start[0]), max(0, -start[1])
         i1 = min(grids.shape[0], self.times.shape[0] - start[0])
         j1 = min(grids.shape[1], self.times.shape[1] - start[1])
