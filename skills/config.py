@@ -97,6 +97,28 @@ class ManipulationConfig:
         place_margin: placement height above the highest point near the container's centre (m).
         place_window: half size of the window around the container's median (x, y) (m).
         segment_threshold: feature-matching threshold of the object/grasp segmentation (0.05).
+        velocity_scale: arm joint velocity limits as a fraction of the robot model's (2.14 rad/s, UFACTORY's
+            MoveIt value) (`skills.manipulation.timing`).
+        acceleration_scale: arm joint acceleration limits as a fraction of the robot model's (4 rad/s²).
+        jerk_scale: arm joint jerk limits as a fraction of the robot model's (40 rad/s³).
+        planning_timeout: the time OMPL's RRTConnect may search for a joint path (s).
+        joint_resolution: joint paths are checked for collisions at this step (rad, Euclidean over the joints).
+        line_step: the Cartesian approach and descent solve IK every this many metres of TCP travel (m).
+        line_deviation: the TCP may leave the straight line by this much between those points (m).
+        trajectory_dt: arm trajectories are sampled at this period (s).
+        scene_cell: the cell size of the obstacle boxes built from the memory's points (m).
+        scene_radius: the memory's points within this distance of the arm base are the scene the arm avoids (m).
+        two_stage: approach a grasp through the pre-grasp and a straight line (the paper's); False: straight to the
+            grasp configuration in joint space (the ablation's single stage).
+        reach_distance: Pickup and Place first drive the base straight at the object until it is this far from the
+            base's centre, where the furniture lets it (m; our addition: the arm reaches a 0.75 m table top
+            top-down only within about 0.6 m, and Navigate docks within 0.85 m).
+        view_distance: the wrist camera looks at the object from this far (m).
+        view_elevation: and from this angle above the horizontal (deg).
+        lift_height: after closing, lift the object straight up by this (m).
+        grasp_server: the URL of a grasp-proposal server (AnyGrasp, `skills.manipulation.grasp_proposals`);
+            empty (the default): the heuristic grasp alone.
+        grasp_timeout: the grasp server's request timeout (s).
     """
 
     pregrasp_offset: float = 0.25
@@ -105,3 +127,20 @@ class ManipulationConfig:
     place_margin: float = 0.1
     place_window: float = 0.1
     segment_threshold: float = 0.05
+    velocity_scale: float = 1.0
+    acceleration_scale: float = 1.0
+    jerk_scale: float = 1.0
+    planning_timeout: float = 1.0
+    joint_resolution: float = 0.02
+    line_step: float = 0.01
+    line_deviation: float = 0.005
+    trajectory_dt: float = 0.01
+    scene_cell: float = 0.05
+    scene_radius: float = 1.2
+    two_stage: bool = True
+    reach_distance: float = 0.55
+    view_distance: float = 0.45
+    view_elevation: float = 55.0
+    lift_height: float = 0.12
+    grasp_server: str = ""
+    grasp_timeout: float = 10.0

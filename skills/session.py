@@ -29,10 +29,15 @@ from memory.config import MemoryConfig
 from memory.localizer.config import LocalizerConfig
 from memory.localizer.minilm import MiniLMTextEncoder
 from memory.localizer.pipeline import HybridLocalizer
-from memory.localizer.sim_models import RenderedFrames, SimDetector, SimImageEncoder, SimVerifier
+from memory.localizer.sim_models import RenderedFrames, SimDetector, SimImageEncoder, SimSegmenter, SimVerifier
 from memory.spatial_memory import SpatialMemory
 from skills.bench.tour import instance_labels
 from skills.perception import SimPerception
+
+
+def _stuff_ids(sim: Simulator) -> list[int]:
+    """The instance ids of the floor, the walls and the furniture (what a segmenter prompt should not pick)."""
+    return [i for i, inst in sim.world.instances.items() if inst.kind in ("floor", "wall", "furniture")]
 
 
 @dataclass
@@ -90,6 +95,7 @@ class SimSession:
             SimDetector(text, frames, seed=seed),
             SimVerifier(frames, text_encoder=text, seed=seed),
             localizer_config,
+            segmenter=SimSegmenter(frames, stuff_ids=_stuff_ids(sim), seed=seed),
         )
         return cls(sim, memory, localizer, SimPerception(sim, memory, encoder, frames), config)
 

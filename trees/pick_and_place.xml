@@ -16,7 +16,7 @@
   <BehaviorTree ID="PickAndPlace">
     <Sequence name="pick_and_place">
       <SubTree ID="Fetch" name="fetch" object="{pick}" object_target="{pick_target}"/>
-      <SubTree ID="Deliver" name="deliver" container="{place}" container_target="{place_target}"/>
+      <SubTree ID="Deliver" name="deliver" container="{place}" container_target="{place_target}" object="{pick}"/>
     </Sequence>
   </BehaviorTree>
 
@@ -39,7 +39,7 @@
       <RecoveryNode name="place_with_recovery" number_of_retries="2">
         <Sequence name="approach_and_place">
           <SubTree ID="ApproachTarget" name="navigate_to_container" query="{container}" target="{container_target}"/>
-          <Place name="place" query="{container}" target="{container_target}"/>
+          <Place name="place" query="{container}" target="{container_target}" object="{object}"/>
         </Sequence>
         <Reacquire name="reacquire_container" query="{container}" target="{container_target}"/>
       </RecoveryNode>

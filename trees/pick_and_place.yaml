@@ -15,6 +15,7 @@ trees:
           name: deliver
           container: '{place}'
           container_target: '{place_target}'
+          object: '{pick}'
   Fetch:
     Sequence:
       name: fetch_sequence
@@ -69,6 +70,7 @@ trees:
                   name: place
                   query: '{container}'
                   target: '{container_target}'
+                  object: '{object}'
           - Reacquire:
               name: reacquire_container
               query: '{container}'

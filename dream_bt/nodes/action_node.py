@@ -58,6 +58,8 @@ FAILURE_REASONS: Final = {
     "no_frontier": "nothing is left to explore",
     "nothing_new": "the motion finished without seeing anything new",
     "nothing_stale": "no place in reach has gone unseen long enough to be worth looking at again",
+    "grasp_failed": "the gripper closed on nothing: the object was not between the fingers",
+    "dropped": "the object slipped out of the gripper after it was grasped",
     "timeout": "the leaf ran out of its time budget",
     "device": "a device reported a fault",
 }
@@ -154,7 +156,10 @@ class ActionNode(BTAction):
             TreeRuntimeError: the resource was not given (names the node and where it was written).
         """
         if key not in self.resources:
-            raise self.runtime_error(f"needs the resource '{key}', which setup() did not receive")
+            raise self.runtime_error(
+                f"needs the resource '{key}', which setup() did not receive; run it with a robot backend "
+                "(dream-bt run --backend sim), or replace it with a scripted leaf (dream-bt tick --mock RULES)"
+            )
         return self.resources[key]
 
     def port_given(self, port: str) -> bool:

@@ -387,6 +387,20 @@ class RobotModel:
         return False
 
 
+def neutral_geometry(urdf: Path | str) -> tuple[pin.Model, pin.GeometryModel, pin.Data]:
+    """A robot description's Pinocchio model, its collision geometry and its data with every frame placed at the
+    neutral configuration (for reading fixed shapes and frames: the fingers, the basket).
+
+    Raises:
+        RuntimeError, ValueError: Pinocchio cannot read the file.
+    """
+    model = pin.buildModelFromUrdf(str(urdf))
+    geom = pin.buildGeomFromUrdf(model, str(urdf), pin.COLLISION)
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    return model, geom, data
+
+
 def _coal_box(box: Box) -> tuple[coal.Box, coal.Transform3s, float]:
     centre, half, yaw = box
     c = np.asarray(centre, dtype=float).reshape(-1)

@@ -42,7 +42,8 @@ class SimEvent:
     """Something the simulator did that a test or a score may want to know (ground truth)."""
 
     time: float
-    kind: str  # "base_collision", "arm_collision", "grasp", "grasp_failed", "release", "relocation"
+    kind: str  # "base_collision", "arm_collision", "grasp", "grasp_failed", "release", "slipped", "pushed",
+    # "tipped", "fell", "relocation"
     detail: str
 
 
@@ -277,7 +278,8 @@ class GroundTruth:
         return self._sim.world.objects[name].pose.copy()
 
     def object_support(self, name: str) -> str:
-        """What the object rests on: "floor", a furniture or container name, or "gripper"."""
+        """What the object rests on: "floor", a furniture or container name, "robot_basket" (the robot's rear
+        basket, which carries it along), or "gripper"."""
         return self._sim.world.where_is(name)
 
     def object_names(self) -> list[str]:

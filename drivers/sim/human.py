@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from drivers.sim.geometry import pose_xyz_yaw
+from drivers.sim.landing import ROBOT_BASKET
 from drivers.sim.scene import HumanSpec
 from drivers.sim.world import World
 
@@ -94,8 +95,8 @@ class Human:
                 return None
         elif now < self._times_left[0]:
             return None
-        if st.held or in_view:
-            return None  # the human waits until the robot looks away (and never takes it out of the gripper)
+        if st.held or st.support == ROBOT_BASKET or in_view:
+            return None  # the human waits until the robot looks away (and never takes it from the robot)
         move = self._relocate(now, visible)
         if move is not None:
             self._seen_since_move = False

@@ -43,6 +43,7 @@ from drivers.interfaces import (
     Twist2D,
     Unreachable,
 )
+from drivers.sim.contact import ContactConfig, ContactModel, gripper_shapes
 from drivers.sim.depth_noise import DepthNoiseConfig, apply_depth_noise
 from drivers.sim.devices import (
     GroundTruth,
@@ -55,8 +56,9 @@ from drivers.sim.devices import (
     SimSlam,
 )
 from drivers.sim.geometry import Rect, rects_overlap
-from drivers.sim.grasping import GraspConfig, extent_along, grasp_candidate
+from drivers.sim.grasping import GraspConfig, PendingSlip, SlipConfig, draw_slip, grasp_candidate, grasp_quality
 from drivers.sim.human import Human
+from drivers.sim.landing import ROBOT_BASKET, RobotBasket, land
 from drivers.sim.render import Layout, Renderer, RenderResult
 from drivers.sim.scene import HumanSpec, Scene, load_scene
 from drivers.sim.slam import SlamConfig, SlamModel
@@ -92,6 +94,8 @@ class SimConfig:
     depth: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
     slam: SlamConfig = field(default_factory=SlamConfig)
     grasp: GraspConfig = field(default_factory=GraspConfig)
+    slip: SlipConfig = field(default_factory=SlipConfig)
+    contact: ContactConfig = field(default_factory=ContactConfig)
     human: HumanSpec | None = None
     camera_dropout_prob: float = 0.0
     stream_timeout_s: float = 0.5
@@ -173,6 +177,13 @@ class Simulator:
         self._grip_close_start_w = self._grip_w
         self._held: str | None = None
         self._T_tcp_obj: FloatArray | None = None
+        self._grasps = 0
+        self._slip: PendingSlip | None = None
+        # Contact and the rear basket come from the robot description (docs/robot.md).
+        urdf = getattr(self.model, "urdf_path", None)
+        self.basket = RobotBasket.from_urdf(urdf) if urdf is not None else RobotBasket()
+        shapes = gripper_shapes(urdf, self.cfg.contact.include_camera) if urdf is not None else []
+        self.contact = ContactModel(self.cfg.contact, shapes, self._grip_range[1])
         # Sensors
         self.slam = SlamModel(
             self.cfg.slam, np.random.default_rng(_seed(self.scene.name, seed, "slam")), self._base_pose
@@ -221,10 +232,13 @@ class Simulator:
     def _step_tick(self) -> None:
         dt = self._tick_dt
         self._tick += 1
+        before = self._base_pose
         self._step_base(dt)
+        self._carry(before)
         self._step_arm(dt)
         self._step_gripper(dt)
         self._follow_held()
+        self._check_slip()
         while self._next_frame / self.cfg.camera_hz <= self.time + 1e-9:
             self._capture()
 
@@ -375,6 +389,7 @@ class Simulator:
         if self._traj is None:
             self._qd = np.zeros_like(self._q)
             return
+        t_old, q_old = self._traj_t, self._q
         self._traj_t += dt
         q_new = self._traj.sample(self._traj_t)
         if self.model.collides_with_boxes(q_new, self.arm_obstacle_boxes()):
@@ -386,10 +401,42 @@ class Simulator:
             return
         self._qd = (q_new - self._q) / dt
         self._q = q_new
+        self._touch_objects(self._traj, t_old, q_old)
         if self._traj_t >= self._traj.duration:
             self._traj = None
             self._qd = np.zeros_like(self._q)
             self._arm_status = MotionStatus(MotionState.SUCCEEDED)
+
+    def _touch_objects(self, traj: JointTrajectory, t_old: float, q_old: FloatArray) -> None:
+        """Let the gripper, moving from `q_old` (at `t_old`) to the current configuration, push what it meets
+        (`drivers.sim.contact`), at intermediate poses when the TCP travelled far in this tick."""
+        if not self.cfg.contact.enabled:
+            return
+        T_wb = self.T_world_base()
+        start = T_wb @ self.model.fk_in_robot_base(q_old, "tcp")
+        end = self.T_world_tcp()
+        if not self.contact.near(self.world, end[:3, 3]) and not self.contact.near(self.world, start[:3, 3]):
+            self.contact.forget()
+            return
+        travel = float(np.linalg.norm(end[:3, 3] - start[:3, 3]))
+        n = min(self.cfg.contact.max_substeps, max(1, math.ceil(travel / self.cfg.contact.substep_m)))
+        prev = start
+        for k in range(1, n + 1):
+            q = traj.sample(t_old + k * (self._traj_t - t_old) / n)
+            T = end if k == n else T_wb @ self.model.fk_in_robot_base(q, "tcp")
+            motion = T[:3, 3] - prev[:3, 3]
+            for kind, detail in self.contact.step(self.world, self.basket, T_wb, T, self._grip_w, motion):
+                self.events.append(SimEvent(self.time, kind, detail))
+            prev = T
+
+    def _carry(self, before: Pose2D) -> None:
+        """Move what lies in the rear basket with the base (rigidly, by the base's motion in this tick)."""
+        if self._base_pose == before:
+            return
+        delta = self._base_pose.as_matrix() @ np.linalg.inv(before.as_matrix())
+        for st in self.world.objects.values():
+            if st.support == ROBOT_BASKET:
+                self.world.move_object(st.name, delta @ st.pose, ROBOT_BASKET)
 
     def execute_arm(self, traj: JointTrajectory) -> None:
         """Start a joint trajectory (`SimArm.execute`).
@@ -461,6 +508,9 @@ class Simulator:
         w, target = self._grip_w, self._grip_target
         if target > w:  # opening
             self._grip_w = min(target, w + step)
+            # What the fingers can close on is what fits between them at their widest since they last closed,
+            # however many commands the closing then takes (a skill closes in 5 mm steps).
+            self._grip_close_start_w = self._grip_w
             if self._held is not None:
                 held_w = self._held_width
                 if self._grip_w > held_w + 0.004:
@@ -494,6 +544,24 @@ class Simulator:
         st.held = True
         self.world.move_object(name, pose, "gripper")
         self.events.append(SimEvent(self.time, "grasp", f"{name} ({width * 1000:.0f} mm)"))
+        # Whether (and when) it slips is drawn now, per grasp, from its own seeded generator.
+        self._grasps += 1
+        quality = grasp_quality(pose, T_tcp, width, self._grip_range[1], self.cfg.grasp, self.cfg.slip)
+        rng = np.random.default_rng(_seed(self.scene.name, self.seed, "slip", name, self._grasps))
+        self._slip = draw_slip(name, quality, T_tcp[:3, 3], rng, self.cfg.slip)
+
+    def _check_slip(self) -> None:
+        """Drop a slipping object once the TCP has carried it its drawn distance; the fingers, no longer stalled
+        on it, close on to the commanded width (which is how a watching skill sees it go)."""
+        slip = self._slip
+        if slip is None or self._held != slip.name or not slip.due(self.T_world_tcp()[:3, 3]):
+            return
+        self._slip = None
+        moved = float(np.linalg.norm(self.T_world_tcp()[:3, 3] - slip.start))
+        self._let_go("slipped", f"after {moved:.2f} m (p={slip.quality.slip_probability:.2f})")
+        self._grip_close_start_w = self._grip_w  # nothing wider than the fingers now are can be caught again
+        if self._grip_target < self._grip_w - 1e-9:
+            self._grip_status = MotionStatus(MotionState.RUNNING)
 
     def _follow_held(self) -> None:
         if self._held is None or self._T_tcp_obj is None:
@@ -503,21 +571,20 @@ class Simulator:
             self.world.move_object(self._held, pose, "gripper")
 
     def _release(self) -> None:
+        self._let_go("release", "")
+
+    def _let_go(self, kind: str, why: str) -> None:
+        """The held object leaves the gripper and lands where it falls (`drivers.sim.landing.land`)."""
         name = self._held
         if name is None:
             return
-        st = self.world.objects[name]
-        st.held = False
+        self.world.objects[name].held = False
         self._held = None
         self._T_tcp_obj = None
-        x, y, z = st.pose[:3, 3]
-        bottom = z - extent_along(st.spec.shape, st.spec.extents, st.pose[:3, :3], np.array([0.0, 0.0, 1.0])) / 2
-        support_z, support = self.world.support_below(float(x), float(y), float(bottom) + 0.02, exclude=name)
-        yaw = math.atan2(st.pose[1, 0], st.pose[0, 0]) if abs(st.pose[2, 2]) > 0.5 else 0.0
-        from drivers.sim.geometry import pose_xyz_yaw
-
-        self.world.move_object(name, pose_xyz_yaw(float(x), float(y), support_z + st.spec.extents[2] / 2, yaw), support)
-        self.events.append(SimEvent(self.time, "release", f"{name} -> {support}"))
+        self._slip = None
+        pose, support, _ = land(self.world, self.basket, self.T_world_base(), name)
+        self.world.move_object(name, pose, support)
+        self.events.append(SimEvent(self.time, kind, f"{name} -> {support}" + (f" ({why})" if why else "")))
 
     def move_gripper(self, width: float) -> None:
         """Open or close the fingers towards `width` (m).
@@ -529,8 +596,6 @@ class Simulator:
         if not (lo - 1e-9 <= width <= hi + 1e-9):
             raise ValueError(f"gripper width {width} m is outside [{lo}, {hi}]")
         self._grip_target = float(width)
-        if width < self._grip_w:
-            self._grip_close_start_w = self._grip_w if self._held is None else self._grip_close_start_w
         self._grip_status = MotionStatus(MotionState.RUNNING)
 
     # ------------------------------------------------------------------ camera and SLAM

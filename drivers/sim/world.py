@@ -46,7 +46,7 @@ class ObjectState:
     spec: ObjectSpec
     instance_id: int
     pose: NDArray[np.float64]  # 4x4 world pose of the centre of its extents
-    support: str  # "floor", a furniture name, a container name, or "gripper" while held
+    support: str  # "floor", a furniture name, a container name, "robot_basket", or "gripper" while held
     held: bool = False
 
     @property
@@ -158,5 +158,5 @@ class World:
         return best_z, best
 
     def where_is(self, name: str) -> str:
-        """What an object rests on ("floor", a furniture or container name, or "gripper")."""
+        """What an object rests on ("floor", a furniture or container name, "robot_basket", or "gripper")."""
         return self.objects[name].support

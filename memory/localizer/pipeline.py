@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from memory.localizer.config import LocalizerConfig
-from memory.localizer.interfaces import Detection, Detector, ImageView, TextEncoder, Verdict, Verifier
+from memory.localizer.interfaces import Detection, Detector, ImageView, Segmenter, TextEncoder, Verdict, Verifier
 from memory.spatial_memory import SpatialMemory
 
 LOG = logging.getLogger("memory.localizer")
@@ -226,6 +226,8 @@ class HybridLocalizer:
         detector: the open-vocabulary detector.
         verifier: the mLLM verifier (None, or `config.verify` False: the first detection is taken).
         config: thresholds and limits (default: the paper's).
+        segmenter: the box-prompted segmenter the grasping skills use on a localized box (kept here so that one
+            object hands every perception model to the leaves; localizing does not use it).
     """
 
     def __init__(
@@ -235,12 +237,15 @@ class HybridLocalizer:
         detector: Detector,
         verifier: Verifier | None = None,
         config: LocalizerConfig | None = None,
+        *,
+        segmenter: Segmenter | None = None,
     ) -> None:
         self.memory = memory
         self.text_encoder = text_encoder
         self.detector = detector
         self.verifier = verifier
         self.config = config or LocalizerConfig()
+        self.segmenter = segmenter
 
     @property
     def verifying(self) -> bool:

@@ -12,6 +12,9 @@ never read the world state (object poses, what exists where).
   `min_similarity`); the score is the similarity scaled down with distance and with visibility (pixels in view,
   truncation at the image border), plus noise; a box is missed with a probability that grows with distance and
   occlusion. So a nearer, fully visible look-alike can outscore the queried object.
+- `SimSegmenter`: for a box prompt, the mask of the object instance covering most of the box (not the floor, a
+  wall or furniture, unless nothing else is there), like SAM picking the object in its box; its boundary eroded
+  or dilated by a few pixels, and now and then bleeding onto a touching neighbour.
 - `SimVerifier`: judges from the true label of the instance the box frames; it takes a look-alike for the target
   with a probability that grows with the two labels' text-embedding cosine (`SimVerifierConfig`), rejects the
   target with `false_reject_rate`, answers malformed with `malformed_rate`, and writes the mLLM's text format
@@ -24,7 +27,7 @@ from __future__ import annotations
 
 import re
 import zlib
-from collections.abc import Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass
 
 import cv2
@@ -394,3 +397,112 @@ class SimVerifier:
             caption = f"The box shows {what}."
         text = caption if malformed else f"{caption}\nAnswer: {answer}"
         return parse_answer(text)
+
+
+STUFF_WORDS = frozenset({"floor", "wall", "table", "counter", "shelf", "chair", "bench", "cabinet", "island"})
+"""Words that make a label "stuff" (a surface or structure, not an object) for `SimSegmenter` by default."""
+
+
+@dataclass(frozen=True)
+class SimSegmenterConfig:
+    """How the simulated segmenter's masks err.
+
+    Attributes:
+        max_boundary_px: the boundary is eroded or dilated by a whole number of pixels drawn uniformly from
+            [-max, max] (a dilation bleeds onto the support and the neighbours, an erosion loses the rim; an erosion
+            that would empty the mask is not applied).
+        bleed_probability: the probability that the mask also takes a touching neighbour's pixels (the instance
+            with most pixels next to it; an object before a surface).
+        bleed_px: how far from the mask the neighbour's pixels are taken.
+    """
+
+    max_boundary_px: int = 2
+    bleed_probability: float = 0.05
+    bleed_px: int = 4
+
+    def __post_init__(self) -> None:
+        if self.max_boundary_px < 0 or self.bleed_px < 1 or not 0.0 <= self.bleed_probability <= 1.0:
+            raise ValueError(
+                f"SimSegmenterConfig needs max_boundary_px >= 0, bleed_px >= 1 and a probability; got {self}"
+            )
+
+
+class SimSegmenter:
+    """SIMULATED box-prompted segmenter (SAM-like): the object's instance mask in the box, with boundary noise.
+
+    Args:
+        frames: the rendered frames.
+        config: the noise model (`SimSegmenterConfig`).
+        stuff_ids: instance ids that are surfaces or structure (floor, walls, furniture); by default the labels
+            holding a word of `STUFF_WORDS`.
+        seed: seed (combined with image id and box).
+    """
+
+    def __init__(
+        self,
+        frames: RenderedFrames,
+        config: SimSegmenterConfig | None = None,
+        stuff_ids: Collection[int] | None = None,
+        seed: int = 0,
+    ) -> None:
+        self.frames = frames
+        self.config = config or SimSegmenterConfig()
+        self.seed = seed
+        if stuff_ids is None:
+            stuff_ids = [i for i, lab in frames.labels.items() if STUFF_WORDS & set(normalise_label(lab).split())]
+        self.stuff_ids = frozenset(int(i) for i in stuff_ids)
+
+    def target_instance(self, inst: np.ndarray, box: tuple[float, float, float, float]) -> int:
+        """The instance the box prompts: most pixels in it among labelled objects, else among everything (0: none)."""
+        r0, r1, c0, c1 = _box_slices(box, inst.shape)
+        ids, counts = np.unique(inst[r0:r1, c0:c1], return_counts=True)
+        keep = ids > 0
+        ids, counts = ids[keep], counts[keep]
+        objects = np.array([int(i) in self.frames.labels and int(i) not in self.stuff_ids for i in ids], dtype=bool)
+        pool = (ids[objects], counts[objects]) if objects.any() else (ids, counts)
+        return int(pool[0][np.argmax(pool[1])]) if pool[0].size else 0
+
+    def segment(self, image: ImageView, box: tuple[float, float, float, float]) -> np.ndarray:
+        """(H, W) bool mask of the object in the box (all False when the box shows nothing)."""
+        cfg = self.config
+        inst = self.frames.instance_image(image)
+        r0, r1, c0, c1 = _box_slices(box, inst.shape)
+        in_box = np.zeros(inst.shape, dtype=bool)
+        in_box[r0:r1, c0:c1] = True
+        target = self.target_instance(inst, box)
+        mask = (inst == target) & in_box if target else np.zeros(inst.shape, dtype=bool)
+        if not mask.any():
+            return mask
+        rng = _rng("segmenter", self.seed, image.image_id, r0, r1, c0, c1)
+        k = int(rng.integers(-cfg.max_boundary_px, cfg.max_boundary_px + 1))
+        bleed = rng.random() < cfg.bleed_probability
+        m8 = mask.astype(np.uint8)
+        kernel = np.ones((3, 3), np.uint8)
+        if k > 0:
+            mask = cv2.dilate(m8, kernel, iterations=k).astype(bool) & in_box
+        elif k < 0:
+            eroded = cv2.erode(m8, kernel, iterations=-k).astype(bool)
+            mask = eroded if eroded.any() else mask
+        if bleed:
+            mask |= self._neighbour(inst, mask, target) & in_box
+        return mask
+
+    def _neighbour(self, inst: np.ndarray, mask: np.ndarray, target: int) -> np.ndarray:
+        """The pixels of the instance most present next to the mask (objects first), within `bleed_px` of it."""
+        k = 2 * self.config.bleed_px + 1
+        ring = cv2.dilate(mask.astype(np.uint8), np.ones((k, k), np.uint8)).astype(bool) & ~mask
+        ids, counts = np.unique(inst[ring], return_counts=True)
+        keep = (ids > 0) & (ids != target)
+        ids, counts = ids[keep], counts[keep]
+        if not ids.size:
+            return np.zeros_like(mask)
+        objects = np.array([int(i) not in self.stuff_ids for i in ids], dtype=bool)
+        ids, counts = (ids[objects], counts[objects]) if objects.any() else (ids, counts)
+        return ring & (inst == ids[np.argmax(counts)])
+
+
+def _box_slices(box: tuple[float, float, float, float], shape: tuple[int, ...]) -> tuple[int, int, int, int]:
+    """(r0, r1, c0, c1): the rows and columns a box covers, at least one pixel."""
+    x0, y0, x1, y1 = clip_box(box, (int(shape[0]), int(shape[1])))
+    r0, c0 = int(y0), int(x0)
+    return r0, max(int(np.ceil(y1)), r0 + 1), c0, max(int(np.ceil(x1)), c0 + 1)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -138,14 +137,17 @@ def test_a_script_error_in_tick_exits_2_with_the_message(tmp_path: Path) -> None
     assert "Traceback" not in result.stderr
 
 
-def test_run_without_skills_says_what_is_missing(tmp_path: Path) -> None:
-    result = run_cli("run", "put the orange into the green bowl", "--run-dir", str(tmp_path / "r"))
-    assert result.returncode == 1
-    # The leaves still to come are named, and only those (Localize and LookAround run).
-    missing = re.search(r"skill leaves \(([^)]*)\)", result.stderr)
-    assert missing is not None and "Pickup" in missing.group(1).split(", ")
-    assert "Localize" not in missing.group(1)
-    assert "README: Status" in result.stderr and "Traceback" not in result.stderr
+def test_run_starts_the_task_with_every_skill_and_stops_at_its_time_limit(tmp_path: Path) -> None:
+    result = run_cli(
+        "run", "put the orange into the green bowl", "--max-time", "3", "--quiet", "--run-dir", str(tmp_path / "r")
+    )
+    # Every leaf of the task tree has its behaviour: the run starts (no "skill leaves (...)" missing) and ends at
+    # its limit with the robot stopped and the logs kept.
+    assert result.returncode == 1, result.stderr
+    assert "skill leaves (" not in result.stderr and "Traceback" not in result.stderr
+    assert "TIMEOUT" in result.stderr
+    saved = json.loads((tmp_path / "r" / "result.json").read_text())
+    assert saved["status"] == "TIMEOUT"
 
 
 def test_a_script_error_gives_the_same_status_under_tick_and_run(tmp_path: Path) -> None:
@@ -191,11 +193,16 @@ def test_room_commands_are_listed() -> None:
         assert command in result.stdout
 
 
-def test_tick_without_mocks_on_unimplemented_leaves_says_to_script_them(repo_root: Path) -> None:
-    result = run_cli("tick", str(repo_root / "trees/pick_and_place.xml"))
-    assert result.returncode == 1  # cannot run here: the same status as `dream-bt run` (ExitStatus.FAILURE)
-    missing = re.search(r"have no behaviour here \(([^)]*)\)", result.stderr)
-    assert missing is not None and "Pickup" in missing.group(1).split(", ")
+def test_tick_without_mocks_on_skill_leaves_says_to_script_them(tmp_path: Path) -> None:
+    tree = tmp_path / "pick.xml"
+    tree.write_text(
+        '<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>'
+        '<Pickup query="orange" target="1;2;0.8"/></Sequence></BehaviorTree></root>'
+    )
+    result = run_cli("tick", str(tree))
+    # A skill leaf needs a robot, which `tick` does not have: a tree error that says how to script it.
+    assert result.returncode == 2
+    assert "T/Sequence/Pickup" in result.stderr and "needs the resource 'robot'" in result.stderr
     assert "--mock RULES" in result.stderr and "Traceback" not in result.stderr
 
 

@@ -62,8 +62,9 @@ def test_skill_leaves_come_from_the_entry_point_with_typed_ports() -> None:
     assert look.model.ports["look_pitch"].type_name == "double"
     assert look.model.ports["error_code"].direction == "output"
     assert look.model.ports["target"].type_name == "Target"
-    pickup = registry.get("Pickup")  # declared until the manipulation skills arrive
-    assert pickup is not None and not pickup.implemented and "manipulation skills" in pickup.unavailable
+    pickup = registry.get("Pickup")
+    assert pickup is not None and pickup.implemented and pickup.origin == "skills"
+    assert pickup.model.ports["two_stage"].default == "true" and pickup.model.ports["target"].type_name == "Target"
 
 
 def test_an_inout_port_is_read_and_written_back() -> None:
@@ -121,15 +122,18 @@ def test_an_implementation_replaces_a_declared_type_but_not_another_implementati
     from py_trees.common import Status
 
     from dream_bt.nodes.base import BTAction
+    from dream_bt.treemodel import NodeModel
 
-    class Pickup(BTAction):  # a skill leaf still declared by its model only
+    class Wave(BTAction):  # a leaf declared by its model before its class exists
         def update(self) -> Status:
             return Status.SUCCESS
 
     registry = default_registry()
-    registry.register(Pickup, origin="test")
-    pickup = registry.get("Pickup")
-    assert pickup is not None and pickup.implemented and pickup.cls is Pickup
+    registry.declare(NodeModel("Wave", "Action", {}, "wave a hand"), origin="palette", unavailable="not built yet")
+    assert not registry.get("Wave").implemented
+    registry.register(Wave, origin="test")
+    wave = registry.get("Wave")
+    assert wave is not None and wave.implemented and wave.cls is Wave
 
     class Sequence(BTAction):
         def update(self) -> Status:

@@ -1,0 +1,193 @@
+# ruff: noqa: N806 - math names (T_base_camera, R) follow the robotics convention
+"""The heuristic grasp of DREAM Sec. III-C, Eq. (10)-(11): close along the shorter axis of the object's footprint.
+
+The segmented points are projected onto the floor plan and centred on their median; the covariance's two
+eigenvectors e1, e2 are the footprint's axes, and the extent along each is ``max(p . e) - min(p . e)`` (Eq. 10).
+The gripper closes along the shorter one, ``c``, with yaw ``atan2(c_y, c_x)`` wrapped to (-pi, pi] (Eq. 11).
+
+The paper's grasp is top-down. Our robot's arm stands 0.30 m above the floor, so a top-down grasp reaches a 0.75 m
+table top only within about 0.6 m of the base's centre and nothing on a 0.9 m counter (measured with the robot
+model's IK). :func:`heuristic_grasps` therefore also offers the same grasp with the approach tilted about the
+closing axis, away from the robot, down to 0 deg (a side grasp), in the order a caller should try them (our
+addition). For a footprint with two nearly equal axes (a sphere, a mug) either axis may close (the paper: "either
+axis is acceptable"); we take the one across the line of sight, so that the hidden back of the object, which the
+camera cannot see and which biases the centre towards the camera, lies along the pads, where the fingers are wide.
+
+A grasp is a TCP pose in the robot base frame with the robot model's convention: z the approach, y the closing
+direction, x along the pads.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+PALM_DEPTH_M = 0.067
+"""How far the gripper body's face lies behind the TCP along the approach (the robot description: the body box
+ends 0.067 m short of the TCP): deeper into an object than this, the palm touches it."""
+
+
+@dataclass(frozen=True)
+class FootprintAxes:
+    """The footprint of an object's points on the floor plan (Eq. 10).
+
+    Attributes:
+        centre: the median (x, y).
+        short_axis, long_axis: unit eigenvectors of the covariance, the shorter extent first.
+        short_extent, long_extent: ``max(p . e) - min(p . e)`` along each (m).
+        middle: the middle of the extents along both axes (x, y): the footprint's centre.
+    """
+
+    centre: FloatArray
+    short_axis: FloatArray
+    long_axis: FloatArray
+    short_extent: float
+    long_extent: float
+    middle: FloatArray
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """A grasp in the robot base frame.
+
+    Attributes:
+        position: where the TCP goes (m).
+        approach: unit approach direction a (the TCP's z axis).
+        closing: unit closing direction c (the TCP's y axis), perpendicular to the approach.
+        width: the object's width along the closing direction (m).
+        score: higher is better (a proposal's confidence; the heuristic's order).
+        source: "heuristic" or "proposal".
+    """
+
+    position: FloatArray
+    approach: FloatArray
+    closing: FloatArray
+    width: float
+    score: float = 1.0
+    source: str = "heuristic"
+
+    @property
+    def yaw(self) -> float:
+        """The closing direction's heading on the floor plan, in (-pi, pi] (Eq. 11)."""
+        return wrap_angle(math.atan2(float(self.closing[1]), float(self.closing[0])))
+
+    @property
+    def pitch_deg(self) -> float:
+        """The approach's angle below the horizon (90: top-down)."""
+        return math.degrees(math.asin(float(np.clip(-self.approach[2], -1.0, 1.0))))
+
+    def tcp_pose(self, offset: float = 0.0) -> FloatArray:
+        """The 4x4 TCP pose ``offset`` metres back along the approach (the pre-grasp at p - offset a)."""
+        z = self.approach / np.linalg.norm(self.approach)
+        y = self.closing - np.dot(self.closing, z) * z
+        y /= np.linalg.norm(y)
+        T = np.eye(4)
+        T[:3, :3] = np.column_stack([np.cross(y, z), y, z])
+        T[:3, 3] = self.position - offset * z
+        return T
+
+
+def wrap_angle(angle: float) -> float:
+    """An angle in (-pi, pi]."""
+    a = math.remainder(angle, 2 * math.pi)
+    return math.pi if a <= -math.pi else a
+
+
+def footprint_axes(points: FloatArray) -> FootprintAxes:
+    """The footprint's axes and extents (Eq. 10).
+
+    Args:
+        points: (N, 3) or (N, 2), N >= 3, in the robot base frame.
+
+    Raises:
+        ValueError: fewer than three points.
+    """
+    xy = np.asarray(points, np.float64)[:, :2]
+    if len(xy) < 3:
+        raise ValueError(f"the footprint needs at least 3 points, got {len(xy)}")
+    centre = np.median(xy, axis=0)
+    p = xy - centre
+    _, vectors = np.linalg.eigh(np.cov(p.T))
+    extents = []
+    for k in range(2):
+        proj = p @ vectors[:, k]
+        extents.append((float(proj.max() - proj.min()), float(proj.max() + proj.min()) / 2))
+    e1, e2 = vectors[:, 0], vectors[:, 1]
+    (l1, m1), (l2, m2) = extents
+    middle = centre + m1 * e1 + m2 * e2
+    if l1 <= l2:
+        return FootprintAxes(centre, e1, e2, l1, l2, middle)
+    return FootprintAxes(centre, e2, e1, l2, l1, middle)
+
+
+def heuristic_grasps(
+    points: FloatArray,
+    origin_xy: Sequence[float] | FloatArray = (0.0, 0.0),
+    pitches_deg: Sequence[float] = (90.0, 60.0, 45.0, 30.0, 0.0),
+    isotropy: float = 0.8,
+    palm_clearance: float = 0.015,
+    support_band: float = 0.01,
+    support_z: float | None = None,
+) -> list[Grasp]:
+    """The heuristic grasp of the segmented points, top-down first, then tilted away from the robot.
+
+    The TCP goes to the middle of the footprint, at the object's mid-height, and no deeper into the object along
+    the approach than where the palm would touch it (`PALM_DEPTH_M` less `palm_clearance`).
+
+    Args:
+        points: (N, 3) object points in the robot base frame (m), N >= 3.
+        origin_xy: where the arm stands on the floor plan (the approach tilts away from it).
+        pitches_deg: the approach angles below the horizon to offer, in order.
+        isotropy: a footprint whose short extent is at least this fraction of the long one has no preferred axis:
+            the closing direction is then the one across the line of sight from `origin_xy`.
+        palm_clearance: the palm stays this far from the object's near surface (m).
+        support_band: points this close above the lowest ones are the support the mask bled onto, left out of
+            the footprint (m).
+        support_z: the height of the surface the object stands on, when known (`ObjectCloud.support_z`): its
+            bottom, which a camera looking down does not see.
+
+    Raises:
+        ValueError: fewer than three points.
+    """
+    pts = np.asarray(points, np.float64)
+    z_top, z_bottom = float(np.percentile(pts[:, 2], 98)), float(np.percentile(pts[:, 2], 2))
+    if support_z is not None and support_z < z_bottom:
+        z_bottom = support_z
+    # A mask that bleeds onto the support adds a ring of points at the support's height around the object, which
+    # would widen its footprint: the footprint is taken from the points above that.
+    above = pts[pts[:, 2] > z_bottom + support_band]
+    body = above if len(above) >= max(3, len(pts) // 4) else pts
+    axes = footprint_axes(body)
+    closing, along = axes.short_axis, axes.long_axis
+    sight = axes.middle - np.asarray(origin_xy, np.float64)[:2]
+    sight /= max(float(np.linalg.norm(sight)), 1e-9)
+    if axes.short_extent >= isotropy * axes.long_extent:
+        closing = np.array([-sight[1], sight[0]])  # across the line of sight
+        along = sight
+    if float(np.dot(along, sight)) < 0:
+        along = -along  # tilt away from the robot, never towards it
+    centre = np.array([axes.middle[0], axes.middle[1], (z_top + z_bottom) / 2])
+    closing3 = np.array([closing[0], closing[1], 0.0])
+    across = body[:, :2] @ closing
+    width = float(np.percentile(across, 99) - np.percentile(across, 1))
+    grasps = []
+    for rank, pitch in enumerate(pitches_deg):
+        p = math.radians(pitch)
+        approach = np.array([math.cos(p) * along[0], math.cos(p) * along[1], -math.sin(p)])
+        # How deep the TCP may go past the object's near surface along this approach, and where that surface is.
+        depth = PALM_DEPTH_M - palm_clearance
+        near = float(np.percentile((body - centre) @ approach, 1))
+        advance = max(0.0, -near - depth)  # stop short of the centre when the centre lies deeper than the palm
+        grasps.append(
+            Grasp(centre - advance * approach, approach, closing3, width, score=1.0 - 0.01 * rank, source="heuristic")
+        )
+    return grasps
+
+
+__all__ = ["PALM_DEPTH_M", "FootprintAxes", "Grasp", "footprint_axes", "heuristic_grasps", "wrap_angle"]

@@ -1,0 +1,261 @@
+# ruff: noqa: N803, N806 - math names (T_base_camera, R) follow the robotics convention
+"""The base of Pickup and Place: a skill leaf that runs a queue of manipulation steps, with the pieces both share.
+
+Both leaves do the same things in another order: close the last gap to the object (`skills.manipulation.standoff`),
+look at it from above with the wrist camera, segment it (`skills.manipulation.perceive`), build the scene the arm
+must not touch from the memory's occupied voxels (`skills.manipulation.scene_boxes`), and run two-stage
+approaches (`skills.manipulation.grasp_plan`) with the arm planned by `skills.manipulation.arm_motion`.
+
+The scene is the memory's, never the simulator's: the voxels within reach of the arm, in the robot base frame by
+SLAM's base pose, less the object itself (its footprint and a margin, above its support) and less whatever lies
+inside the base's own box (the robot's body and what its basket carries; the robot model checks those shapes).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dream_bt.nodes.base import Status
+from drivers.robot.model import FOOTPRINT_M, HOME, LOOK_AHEAD, Box
+from skills.camera_view import robot_model
+from skills.leaf import SkillLeaf
+from skills.manipulation.arm_motion import ArmMotion
+from skills.manipulation.ik import OutOfReach
+from skills.manipulation.joint_planner import NoPath
+from skills.manipulation.object_cloud import ObjectCloud
+from skills.manipulation.perceive import segment_object
+from skills.manipulation.scene_boxes import boxes_from_points
+from skills.manipulation.standoff import approach_pose
+from skills.manipulation.steps import ArmMove, AwaitImage, BaseTo, Decide, Step, StepContext, StepQueue
+
+FloatArray = NDArray[np.float64]
+
+BASKET_FLOOR = np.array([-0.22, 0.0, 0.30])
+"""The rear basket's floor centre in the robot base frame (the robot description's ``basket`` frame)."""
+
+BASKET_WALL_TOP = 0.45
+"""The basket's walls end this high above the floor (m)."""
+
+
+def look_at_pose(camera: FloatArray, point: FloatArray) -> FloatArray:
+    """The camera optical frame (z forward, x right, y down) at `camera` looking at `point` (robot base frame)."""
+    z = np.asarray(point, np.float64) - np.asarray(camera, np.float64)
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x = x / np.linalg.norm(x) if np.linalg.norm(x) > 1e-6 else np.array([0.0, -1.0, 0.0])
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+    T[:3, 3] = camera
+    return T
+
+
+class ManipulationLeaf(SkillLeaf):
+    """A skill leaf that runs `StepQueue` scripts on the arm, the gripper and the base."""
+
+    CONFIG_SECTION: ClassVar[str] = "manipulation"
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        #: Counters over the leaf's runs (the benchmarks sum them by node type): runs started and succeeded, and
+        #: failures by reason.
+        self.stats: dict[str, int] = {"attempts": 0, "succeeded": 0}
+
+    def on_setup(self) -> None:
+        self.model = robot_model()
+        self.motion = ArmMotion(self.model, config=self.section("manipulation"))
+
+    def on_success(self) -> None:
+        self.stats["succeeded"] += 1
+
+    def on_failure(self, failure: Any) -> None:
+        key = f"failed_{failure.reason}"
+        self.stats[key] = self.stats.get(key, 0) + 1
+
+    def begin(self, steps: Sequence[Step]) -> Status:
+        """Start a script (from `on_start`)."""
+        self.stats["attempts"] += 1
+        self.ctx = StepContext(self.robot, self.memory)
+        self.queue = StepQueue(steps)
+        self.image_id: int | None = None
+        return self.on_poll()
+
+    def on_poll(self) -> Status:
+        done = self.queue.tick(self.ctx)
+        if done:
+            return Status.SUCCESS
+        step = self.queue.current
+        self.feedback(step.label if step is not None else "")
+        return Status.RUNNING
+
+    def stop_motion(self) -> None:
+        if "queue" in self.__dict__:
+            self.queue.stop(self.ctx)
+        self.robot.arm.stop()
+        self.robot.base.stop()
+
+    # ------------------------------------------------------------------ frames
+    def to_base(self, point_map: Sequence[float]) -> FloatArray:
+        """A map point in the robot base frame, by SLAM's base pose."""
+        pose = self.robot.slam.base_pose()
+        c, s = math.cos(pose.theta), math.sin(pose.theta)
+        dx, dy = float(point_map[0]) - pose.x, float(point_map[1]) - pose.y
+        return np.array([c * dx + s * dy, -s * dx + c * dy, float(point_map[2])])
+
+    def camera_in_base(self) -> FloatArray:
+        """The camera optical frame in the base frame, from the joint encoders."""
+        return np.asarray(self.model.camera_pose_in_base(self.ctx.joints()), np.float64)
+
+    # ------------------------------------------------------------------ the scene
+    def scene_boxes(self, keep_out: Sequence[tuple[FloatArray, float, float]] = ()) -> list[Box]:
+        """The occupied voxels within reach, as boxes in the base frame.
+
+        Args:
+            keep_out: (centre, radius, floor) columns to leave out, in the base frame: the points within `radius`
+                on the floor plan of `centre` and higher than `floor` (the object, above its support).
+        """
+        cfg = self.manipulation
+        pose = self.robot.slam.base_pose()
+        _, pts_map = self.memory.points_near(np.array([pose.x, pose.y, 0.6]), cfg.scene_radius + 0.6)
+        pts = np.asarray(pts_map, np.float64).reshape(-1, 3)
+        if len(pts):
+            c, s = math.cos(pose.theta), math.sin(pose.theta)
+            dx, dy = pts[:, 0] - pose.x, pts[:, 1] - pose.y
+            pts = np.column_stack([c * dx + s * dy, -s * dx + c * dy, pts[:, 2]])
+            inside = (np.abs(pts[:, 0]) < FOOTPRINT_M[0] / 2 + 0.03) & (np.abs(pts[:, 1]) < FOOTPRINT_M[1] / 2 + 0.03)
+            keep = ~(inside & (pts[:, 2] < 0.7))
+            for centre, radius, floor in keep_out:
+                near = np.hypot(pts[:, 0] - centre[0], pts[:, 1] - centre[1]) < radius
+                keep &= ~(near & (pts[:, 2] > floor))
+            pts = pts[keep]
+        origin = self.model.arm_base_in_robot_base[:3, 3]
+        return boxes_from_points(pts, cell=cfg.scene_cell, max_range=cfg.scene_radius, origin=origin)
+
+    def refresh_scene(self, keep_out: Sequence[tuple[FloatArray, float, float]] = ()) -> None:
+        """Plan around the scene the memory knows now (`scene_boxes`), less the boxes the arm stands in: the arm
+        is there, so that space is free (a voxel of the memory's error, or of the object the arm has just let
+        go of)."""
+        boxes = self.scene_boxes(keep_out)
+        self.motion.set_obstacles(boxes)
+        touching = set(self.motion.planner.collision.boxes_touching(self.ctx.joints()))
+        if touching:
+            self.motion.set_obstacles([b for k, b in enumerate(boxes) if k not in touching])
+
+    @staticmethod
+    def object_keep_out(cloud: ObjectCloud, margin: float = 0.04) -> tuple[FloatArray, float, float]:
+        """The column of the object itself: its footprint's radius plus `margin`, above its lowest point less 2 cm."""
+        pts = cloud.points
+        centre = np.median(pts, axis=0)
+        radius = float(np.max(np.hypot(pts[:, 0] - centre[0], pts[:, 1] - centre[1]))) + margin
+        return centre, radius, float(np.percentile(pts[:, 2], 2)) - 0.02
+
+    # ------------------------------------------------------------------ steps both leaves use
+    def approach_steps(self, target_map: Sequence[float], what: str) -> list[Step]:
+        """Drive the base closer to a map point until it is within the arm's reach (`reach_distance`), if needed."""
+        cfg = self.manipulation
+        pose = self.robot.slam.base_pose()
+        goal, distance = approach_pose(
+            self.memory.grid_maps(), pose, (float(target_map[0]), float(target_map[1])), cfg.reach_distance
+        )
+        moved = math.hypot(goal.x - pose.x, goal.y - pose.y)
+        turned = abs(math.remainder(goal.theta - pose.theta, 2 * math.pi))
+        if moved < 0.03 and turned < math.radians(5):
+            return []
+        self.ctx.notes.append(f"closing in on {what}: {moved:.2f} m, it is then {distance:.2f} m away")
+        return [BaseTo(f"driving {moved:.2f} m closer to {what}", goal)]
+
+    def look_steps(self, point_base: FloatArray, what: str, distance: float | None = None) -> list[Step]:
+        """Move the wrist camera to look down at a base-frame point from `view_distance`, then take an image."""
+        cfg = self.manipulation
+        self.refresh_scene()
+        d = cfg.view_distance if distance is None else distance
+        point = np.asarray(point_base, np.float64)
+        towards = point[:2] / max(float(np.linalg.norm(point[:2])), 1e-6)
+        q_view = None
+        # From above the point, on the robot's side (the view the wrist camera gets over a table's edge); where the
+        # arm cannot take that pose without touching the scene, steeper and nearer or farther ones.
+        for elevation_deg in (cfg.view_elevation, 70.0, 89.0, 40.0):
+            elevation = math.radians(elevation_deg)
+            offset = np.array(
+                [-towards[0] * math.cos(elevation), -towards[1] * math.cos(elevation), math.sin(elevation)]
+            )
+            for scale in (1.0, 0.8, 1.25):
+                try:
+                    q_view = self._camera_ik(look_at_pose(point + d * scale * offset, point))
+                    break
+                except OutOfReach:
+                    continue
+            if q_view is not None:
+                break
+        if q_view is None:
+            self.fail("unreachable", f"the wrist camera cannot look at {what} from any of its viewing poses")
+        goal = q_view
+        return [
+            self.arm_move(f"looking at {what}", lambda q: self.motion.to_configuration(q, goal)),
+            AwaitImage(f"looking at {what}", None, self._set_image),
+        ]
+
+    def _camera_ik(self, T_base_camera: FloatArray, restarts: int = 8) -> FloatArray:
+        """A collision-free configuration that puts the camera at `T_base_camera` (the current configuration and
+        the named ones as seeds first, then seeded random ones).
+
+        Raises:
+            OutOfReach: none found.
+        """
+        model = self.model
+        rng = np.random.default_rng(0)
+        low, high = np.maximum(model.lower, -np.pi), np.minimum(model.upper, np.pi)
+        seeds = [self.ctx.joints(), LOOK_AHEAD, HOME] + [rng.uniform(low, high) for _ in range(restarts)]
+        for q0 in seeds:
+            q = model.ik(T_base_camera, frame="camera", q0=q0, in_robot_base=True, restarts=0, collision_free=True)
+            if q is not None and not self.motion.planner.collision.collides(q):
+                return np.asarray(q, np.float64)
+        raise OutOfReach("no collision-free arm configuration gives that view")
+
+    def _set_image(self, image_id: int) -> None:
+        self.image_id = image_id
+
+    def arm_move(
+        self, label: str, plan: Callable[[FloatArray], Any], watch: bool = False, optional: bool = False
+    ) -> ArmMove:
+        """An arm motion whose planning failures fail the leaf as ``unreachable`` (or, `optional`, skip it: a
+        retreat that the next motion's plan makes up for)."""
+
+        def planned(q: FloatArray) -> Any:
+            try:
+                result = plan(q)
+            except (OutOfReach, NoPath) as exc:
+                if optional:
+                    self.ctx.notes.append(f"skipped {label}: {exc}")
+                    return None
+                self.fail("unreachable", f"the arm cannot move {label.replace('to ', '', 1)}: {exc}")
+            return result[0] if isinstance(result, tuple) else result
+
+        return ArmMove(label, planned, watch_held=0.004 if watch else None)
+
+    def segment(self, query: str, what: str) -> ObjectCloud:
+        """The object in the image the last look took (fails ``not_found`` when it is not there)."""
+        from skills.observe import recent_image_ids
+
+        since = self.memory.observations.get(self.image_id).timestamp if self.image_id is not None else None
+        ids = recent_image_ids(self.memory, since=since, count=3) if since is not None else []
+        cloud = segment_object(self.localizer, query, ids, self.camera_in_base())
+        if isinstance(cloud, str):
+            self.fail("not_found", cloud)
+        self.ctx.notes.append(f"segmented {what}: {len(cloud)} points in image {cloud.image_id}")
+        return cloud
+
+    def stow_steps(self) -> list[Step]:
+        """Back to the viewing configuration the navigation skills drive with."""
+        return [self.arm_move("stowing the arm", lambda q: self.motion.to_configuration(q, LOOK_AHEAD))]
+
+    def decide(self, label: str, fn: Callable[[StepContext], Sequence[Step]]) -> Decide:
+        """A `Decide` step."""
+        return Decide(label, fn)
+
+
+__all__ = ["BASKET_FLOOR", "BASKET_WALL_TOP", "ManipulationLeaf", "look_at_pose"]
