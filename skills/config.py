@@ -119,6 +119,8 @@ class ManipulationConfig:
         grasp_server: the URL of a grasp-proposal server (AnyGrasp, `skills.manipulation.grasp_proposals`);
             empty (the default): the heuristic grasp alone.
         grasp_timeout: the grasp server's request timeout (s).
+        heuristic_grasp: offer the heuristic grasp of Eq. (10)-(11) (after a server's proposals, when there is a
+            server); False: the proposals alone (the ablation's "AnyGrasp only").
     """
 
     pregrasp_offset: float = 0.25
@@ -144,3 +146,4 @@ class ManipulationConfig:
     lift_height: float = 0.12
     grasp_server: str = ""
     grasp_timeout: float = 10.0
+    heuristic_grasp: bool = True

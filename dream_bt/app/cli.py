@@ -246,6 +246,13 @@ _BENCH_COMMANDS = {
         "the navigation benchmark",
         "The go-to task on S1-S4 with a relocated target (navigation success), and the A* time.",
     ),
+    "manipulation": (
+        "dream_bt.app.cli",
+        "add_bench_manipulation",
+        "run_bench_manipulation",
+        "the manipulation benchmark",
+        "Pick and place on S1-S4, the grasping ablation at a table (Table III), and the arm's timings.",
+    ),
 }
 
 
@@ -260,6 +267,21 @@ def run_bench_navigation(args: argparse.Namespace) -> int:
     """``dream-bt bench navigation``, handed the engine's tree runner: the skills room may not import it itself."""
     from dream_bt.testing.leaf import tick_leaf
     from skills.bench.navigation import run_bench_navigation as run
+
+    return run(args, tick_leaf)
+
+
+def add_bench_manipulation(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``dream-bt bench manipulation`` (``skills.bench.manipulation``)."""
+    from skills.bench.manipulation import add_bench_manipulation_arguments
+
+    add_bench_manipulation_arguments(parser)
+
+
+def run_bench_manipulation(args: argparse.Namespace) -> int:
+    """``dream-bt bench manipulation``, handed the engine's tree runner: the skills room may not import it itself."""
+    from dream_bt.testing.leaf import tick_leaf
+    from skills.bench.manipulation import run_bench_manipulation as run
 
     return run(args, tick_leaf)
 
@@ -380,7 +402,7 @@ def _add_room_parsers(sub: _Subparsers, command: str | None) -> None:
         p.set_defaults(func=run)
 
     p = sub.add_parser(
-        "bench", help="the paper's tables: memory (Table II), localizer (Table III), navigation (Sec. IV)"
+        "bench", help="the paper's tables: memory (Table II), localizer (Table III), navigation, manipulation (Sec. IV)"
     )
     bench = p.add_subparsers(dest="bench", metavar="BENCH", required=True)
     for name, (module, adder, runner, what, help_text) in _BENCH_COMMANDS.items():

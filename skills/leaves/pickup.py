@@ -45,6 +45,8 @@ from skills.manipulation.object_cloud import ObjectCloud
 from skills.manipulation.steps import CloseOnObject, GripperTo, Step, StepContext
 from skills.target import Target
 
+UP = np.array([0.0, 0.0, 1.0])
+
 
 class Pickup(ManipulationLeaf):
     """Grasp the object and store it in the rear basket."""
@@ -82,9 +84,11 @@ class Pickup(ManipulationLeaf):
         cloud = self.segment(self.query, self.query)
         self.cloud = cloud
         self.refresh_scene([self.object_keep_out(cloud)])
-        candidates = self._proposals(cloud) + heuristic_grasps(
-            cloud.points, self.model.arm_base_in_robot_base[:2, 3], support_z=cloud.support_z
-        )
+        candidates = self._proposals(cloud)
+        if cfg.heuristic_grasp:
+            candidates += heuristic_grasps(
+                cloud.points, self.model.arm_base_in_robot_base[:2, 3], support_z=cloud.support_z
+            )
         try:
             planned = choose_grasp(
                 self.model,
@@ -143,19 +147,32 @@ class Pickup(ManipulationLeaf):
         return [to_grasp(p, T) for p in proposals if on_mask(p, mask, view.intrinsics)]
 
     def _lift(self, q: np.ndarray) -> object:
-        """Back out along the final approach by `lift_height`: straight up after a top-down grasp, up and towards
-        the robot after a tilted one (the way in is known to be free and within reach)."""
+        """Back out along the final approach by `lift_height` (straight up after a top-down grasp, up and towards
+        the robot after a tilted one: the way in was free and within reach); where that line is out of reach,
+        straight up, then half as far.
+
+        Raises:
+            OutOfReach: none of these lines can be followed.
+        """
         assert self.planned is not None
-        T = self.model.fk_in_robot_base(q, "tcp")
-        T[:3, 3] -= self.manipulation.lift_height * self.planned.grasp.approach
-        return self.motion.line_to(q, T)
+        height = self.manipulation.lift_height
+        first: OutOfReach | None = None
+        for direction, d in ((-self.planned.grasp.approach, height), (UP, height), (UP, height / 2)):
+            T = self.model.fk_in_robot_base(q, "tcp")
+            T[:3, 3] += d * direction
+            try:
+                return self.motion.line_to(q, T)
+            except OutOfReach as exc:
+                first = first or exc
+        assert first is not None
+        raise first
 
     # ------------------------------------------------------------------ the basket
     def _basket_steps(self, ctx: StepContext) -> Sequence[Step]:
         q_drop = self._drop_configuration(ctx.joints())
         high = self.robot.gripper.range_m[1]
         return [
-            self.arm_move("over the basket", lambda q: self.motion.to_configuration(q, q_drop), watch=True),
+            *self.tucked_move("over the basket", q_drop, watch=True),
             GripperTo("letting go over the basket", high),
             *self.stow_steps(),
         ]

@@ -136,7 +136,7 @@ class Place(ManipulationLeaf):
         T_back = pose.tcp_pose(0.1)  # back out along the approach: straight up after a top-down placement
         high = self.robot.gripper.range_m[1]
         return [
-            self.arm_move("to the pre-place", lambda q: self.motion.to_configuration(q, q_pre), watch=True),
+            *self.tucked_move("to the pre-place", q_pre, watch=True),
             self.arm_move("straight down to the placement", lambda q: self.motion.line_to(q, T_place), watch=True),
             GripperTo("letting go", high),
             self.arm_move("straight back up", lambda q: self.motion.line_to(q, T_back), optional=True),

@@ -167,15 +167,25 @@ def heuristic_grasps(
     closing, along = axes.short_axis, axes.long_axis
     sight = axes.middle - np.asarray(origin_xy, np.float64)[:2]
     sight /= max(float(np.linalg.norm(sight)), 1e-9)
-    if axes.short_extent >= isotropy * axes.long_extent:
+    middle = axes.middle
+    round_footprint = axes.short_extent >= isotropy * axes.long_extent
+    if round_footprint:
         closing = np.array([-sight[1], sight[0]])  # across the line of sight
         along = sight
     if float(np.dot(along, sight)) < 0:
         along = -along  # tilt away from the robot, never towards it
-    centre = np.array([axes.middle[0], axes.middle[1], (z_top + z_bottom) / 2])
-    closing3 = np.array([closing[0], closing[1], 0.0])
     across = body[:, :2] @ closing
     width = float(np.percentile(across, 99) - np.percentile(across, 1))
+    if round_footprint:
+        # The camera does not see the far side of a round object, so the middle of what it sees lies nearer the
+        # robot than the object's centre (about 9 mm for a 75 mm orange seen from 55 deg): for a round footprint,
+        # the centre lies half the object's size behind its near side.
+        ahead = body[:, :2] @ sight
+        near, far = float(np.percentile(ahead, 1)), float(np.percentile(ahead, 99))
+        size = max(width, far - near)
+        middle = middle + (near + size / 2 - float(np.dot(middle, sight))) * sight
+    centre = np.array([middle[0], middle[1], (z_top + z_bottom) / 2])
+    closing3 = np.array([closing[0], closing[1], 0.0])
     grasps = []
     for rank, pitch in enumerate(pitches_deg):
         p = math.radians(pitch)

@@ -41,6 +41,11 @@ BASKET_FLOOR = np.array([-0.22, 0.0, 0.30])
 BASKET_WALL_TOP = 0.45
 """The basket's walls end this high above the floor (m)."""
 
+TUCKED = np.array([0.0, -1.31, -1.24, 0.0, 2.55, 0.0])
+"""The arm folded up over the deck: the gripper pointing down with the TCP 0.10 m ahead of the base's centre and
+0.75 m above the floor, no link more than 0.17 m ahead of the centre (the base's front is at 0.37 m), so that
+nothing of the arm stands out over the furniture the base docked at. Transport moves pass through it."""
+
 
 def look_at_pose(camera: FloatArray, point: FloatArray) -> FloatArray:
     """The camera optical frame (z forward, x right, y down) at `camera` looking at `point` (robot base frame)."""
@@ -166,7 +171,7 @@ class ManipulationLeaf(SkillLeaf):
         if moved < 0.03 and turned < math.radians(5):
             return []
         self.ctx.notes.append(f"closing in on {what}: {moved:.2f} m, it is then {distance:.2f} m away")
-        return [BaseTo(f"driving {moved:.2f} m closer to {what}", goal)]
+        return [BaseTo(f"driving {moved:.2f} m closer to {what}", goal, best_effort=True)]
 
     def look_steps(self, point_base: FloatArray, what: str, distance: float | None = None) -> list[Step]:
         """Move the wrist camera to look down at a base-frame point from `view_distance`, then take an image."""
@@ -250,12 +255,24 @@ class ManipulationLeaf(SkillLeaf):
         return cloud
 
     def stow_steps(self) -> list[Step]:
-        """Back to the viewing configuration the navigation skills drive with."""
-        return [self.arm_move("stowing the arm", lambda q: self.motion.to_configuration(q, LOOK_AHEAD))]
+        """Back to the viewing configuration the navigation skills drive with, through the tucked pose."""
+        return [
+            self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED)),
+            self.arm_move("stowing the arm", lambda q: self.motion.to_configuration(q, LOOK_AHEAD)),
+        ]
+
+    def tucked_move(self, label: str, goal: FloatArray, watch: bool = False) -> list[Step]:
+        """To `goal` through the tucked pose (`TUCKED`, the arm folded over the deck): a swing from
+        the table to the basket then stays over the base, where the memory may not have seen the furniture
+        beside the robot that an arm swung out wide would meet."""
+        return [
+            self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED), watch=watch),
+            self.arm_move(label, lambda q: self.motion.to_configuration(q, goal), watch=watch),
+        ]
 
     def decide(self, label: str, fn: Callable[[StepContext], Sequence[Step]]) -> Decide:
         """A `Decide` step."""
         return Decide(label, fn)
 
 
-__all__ = ["BASKET_FLOOR", "BASKET_WALL_TOP", "ManipulationLeaf", "look_at_pose"]
+__all__ = ["BASKET_FLOOR", "BASKET_WALL_TOP", "TUCKED", "ManipulationLeaf", "look_at_pose"]

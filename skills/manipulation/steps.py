@@ -262,11 +262,16 @@ class AwaitImage:
 
 @dataclass
 class BaseTo:
-    """Drive the base straight to a nearby pose (the last few decimetres of docking), slowly."""
+    """Drive the base straight to a nearby pose (the last few decimetres of docking), slowly.
+
+    With `best_effort`, a contact or a stall on the way ends the step where the base stands (after its back-off):
+    the drive was to get nearer, and what the arm can reach from there is for the next steps to find out.
+    """
 
     label: str
     goal: Pose2D
     speed: float = 0.15
+    best_effort: bool = False
     timeout_s: float = 15.0
     _motion: BaseMotion | None = None
     _deadline: float = 0.0
@@ -285,6 +290,9 @@ class BaseTo:
         except DriverError as error:
             raise _device_failure(error) from None
         if result is MotionResult.BLOCKED:
+            if self.best_effort:
+                ctx.notes.append(f"stopped {self.label}: {self._motion.blocked_reason}")
+                return True
             raise LeafFailure("blocked", f"the base could not drive {self.label}: {self._motion.blocked_reason}")
         if result is MotionResult.ARRIVED:
             return True

@@ -136,3 +136,16 @@ def test_masked_depth_becomes_base_frame_points_and_strays_are_dropped() -> None
     assert len(kept) == 100
     from_box = box_mask(depth, (18.0, 8.0, 32.0, 22.0))
     assert from_box[15, 25] and not from_box[9, 19]
+
+
+def test_a_round_object_seen_from_one_side_is_grasped_at_its_centre_not_at_the_middle_of_what_is_seen() -> None:
+    rng = np.random.default_rng(4)
+    d = rng.normal(size=(6000, 3))
+    n = d / np.linalg.norm(d, axis=1, keepdims=True)
+    centre = np.array([0.7, 0.0, 0.7875])
+    # The camera looks from the robot's side, 55 deg above the horizon: it sees the half facing it.
+    view = np.array([-math.cos(math.radians(55)), 0.0, math.sin(math.radians(55))])
+    seen = centre + 0.0375 * n[n @ view > 0.1]
+    grasp = heuristic_grasps(seen, origin_xy=(0.16, 0.0), support_z=0.75)[0]
+    assert abs(float(np.mean(seen[:, 0])) - 0.7) > 0.005  # what is seen is biased towards the camera
+    assert grasp.position[:2] == pytest.approx(centre[:2], abs=0.004)
