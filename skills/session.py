@@ -23,7 +23,7 @@ import torch
 from PIL import Image
 
 from drivers.interfaces import Robot
-from drivers.sim.scene import HumanSpec
+from drivers.sim.scene import HumanSpec, Scene
 from drivers.sim.simulator import Simulator, make_sim
 from memory.config import MemoryConfig
 from memory.localizer.config import LocalizerConfig
@@ -53,7 +53,7 @@ class SimSession:
     @classmethod
     def start(
         cls,
-        scene: str = "S1",
+        scene: str | Path | Scene = "S1",
         seed: int = 0,
         memory_config: MemoryConfig | None = None,
         localizer_config: LocalizerConfig | None = None,
@@ -65,7 +65,7 @@ class SimSession:
         """Load a scene and set up perception.
 
         Args:
-            scene: S1..S4 or a scene file.
+            scene: S1..S4, a scene file, or a loaded `drivers.sim.scene.Scene`.
             seed: the simulator's and the simulated models' seed.
             memory_config: the memory's parameters (its feature dimension becomes the encoder's).
             localizer_config: the localizer's parameters.

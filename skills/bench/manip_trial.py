@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from drivers.sim.scene import HumanSpec, Scene, load_scene
-from skills.bench.nav_trial import RunTree, TreeRun, _skill_stats
+from skills.bench.nav_trial import RunTree, TreeRun, skill_stats
 from skills.session import SimSession
 
 BASKET = "robot_basket"
@@ -196,7 +196,7 @@ def run_scene_trial(spec: SceneTrialSpec, run_tree: RunTree) -> ManipResult:
     out = ManipResult("scene", spec.scene, spec.index, spec.seed, pick, bowl=place, status=run.status)
     out.robot_time_s = float(run.robot_time_s)
     if run.leaf is not None:
-        out.stats = _skill_stats(run.leaf)
+        out.stats = skill_stats(run.leaf)
     out.support = session.sim.ground_truth.object_support(pick)
     out.pickup_attempted = attempts(out.stats, "Pickup") > 0
     out.pickup_success = out.pickup_attempted and reached_basket(session, pick)

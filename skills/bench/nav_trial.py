@@ -226,7 +226,7 @@ class _BenchSession:
         self.session.stop(reason)
 
 
-def _skill_stats(any_node: Any) -> dict[str, dict[str, int]]:
+def skill_stats(any_node: Any) -> dict[str, dict[str, int]]:
     """Every skill leaf's `stats` in the tree that `any_node` belongs to, summed by node type."""
     root = any_node
     while getattr(root, "parent", None) is not None:
@@ -317,7 +317,7 @@ def run_trial(spec: TrialSpec, run_tree: RunTree) -> TrialResult:
     out.success = out.status == "SUCCESS" and out.stopped and out.distance_m < SUCCESS_DISTANCE_M and out.visible
     out.stage, out.reason = _stage_and_reason(out, run)
     if run.leaf is not None:
-        out.stats = _skill_stats(run.leaf)
+        out.stats = skill_stats(run.leaf)
     out.replans = out.stats.get("Navigate", {}).get("replans", 0)
     out.reacquisitions = out.stats.get("Reacquire", {}).get("attempts", 0)
     out.shortest_m = shortest_path_m(plan, (float(txy[0]), float(txy[1])))
@@ -325,4 +325,13 @@ def run_trial(spec: TrialSpec, run_tree: RunTree) -> TrialResult:
     return out
 
 
-__all__ = ["RunTree", "TrialResult", "TrialSpec", "choose_target", "inline_includes", "run_trial", "target_in_view"]
+__all__ = [
+    "RunTree",
+    "TrialResult",
+    "TrialSpec",
+    "choose_target",
+    "inline_includes",
+    "run_trial",
+    "skill_stats",
+    "target_in_view",
+]

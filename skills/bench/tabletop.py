@@ -30,7 +30,7 @@ from skills.bench.manip_trial import (
     reached_basket,
     trial_rng,
 )
-from skills.bench.nav_trial import RunTree, _skill_stats
+from skills.bench.nav_trial import RunTree, skill_stats
 from skills.config import ManipulationConfig
 from skills.session import SimSession
 
@@ -231,7 +231,7 @@ def run_tabletop_trial(spec: TabletopTrialSpec, run_tree: RunTree) -> ManipResul
     config = RunConfig(manipulation_config(spec.configuration, spec.grasp_server))
     # start() takes a loaded Scene as well as a name (it hands it to make_sim); its annotation names only str.
     session = SimSession.start(
-        scene,  # type: ignore[arg-type]
+        scene,
         spec.sim_seed,
         config=config,
         width=spec.width,
@@ -243,7 +243,7 @@ def run_tabletop_trial(spec: TabletopTrialSpec, run_tree: RunTree) -> ManipResul
     out.status = run.status
     out.robot_time_s = float(run.robot_time_s)
     if run.leaf is not None:
-        out.stats = _skill_stats(run.leaf)
+        out.stats = skill_stats(run.leaf)
     out.support = session.sim.ground_truth.object_support(name)
     out.pickup_attempted = attempts(out.stats, "Pickup") > 0
     out.pickup_success = out.pickup_attempted and reached_basket(session, name)

@@ -174,7 +174,7 @@ class Pickup(ManipulationLeaf):
         return [
             *self.tucked_move("over the basket", q_drop, watch=True),
             GripperTo("letting go over the basket", high),
-            *self.stow_steps(),
+            *self.leave_steps(),
         ]
 
     def _drop_configuration(self, q_now: np.ndarray) -> np.ndarray:

@@ -140,7 +140,7 @@ class Place(ManipulationLeaf):
             self.arm_move("straight down to the placement", lambda q: self.motion.line_to(q, T_place), watch=True),
             GripperTo("letting go", high),
             self.arm_move("straight back up", lambda q: self.motion.line_to(q, T_back), optional=True),
-            *self.stow_steps(),
+            *self.leave_steps(),
         ]
 
     def _place_poses(self, q_now: np.ndarray) -> tuple[Grasp, FloatArray]:

@@ -73,6 +73,19 @@ class ArmMotion:
         path = self.planner.plan(start, q_goal, timeout_s=self.config.planning_timeout, seed=self.plan_seed)
         return rest_to_rest(path, self.limits, self.config.trajectory_dt)
 
+    def through(self, q_now: ArrayLike, configurations: Sequence[ArrayLike]) -> JointTrajectory:
+        """A collision-free trajectory from ``q_now`` through each of ``configurations`` in turn (planned leg by
+        leg, at rest at each waypoint): a detour through a pose known to be clear when the direct way is not.
+
+        Raises:
+            NoPath: a leg's start or goal is invalid, or no path was found for it in the planning time.
+        """
+        path = [np.asarray(q_now, dtype=float).reshape(6)]
+        for goal in configurations:
+            leg = self.planner.plan(path[-1], goal, timeout_s=self.config.planning_timeout, seed=self.plan_seed)
+            path.extend(leg[1:])
+        return rest_to_rest(path, self.limits, self.config.trajectory_dt)
+
     def to_pose(
         self, q_now: ArrayLike, T_base_tcp: ArrayLike, seeds: Sequence[ArrayLike] = ()
     ) -> tuple[JointTrajectory, np.ndarray]:

@@ -20,7 +20,9 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from dream_bt.nodes.action_node import LeafFailure
 from dream_bt.nodes.base import Status
+from drivers.interfaces import Pose2D
 from drivers.robot.model import FOOTPRINT_M, HOME, LOOK_AHEAD, Box
 from skills.camera_view import robot_model
 from skills.leaf import SkillLeaf
@@ -87,21 +89,44 @@ class ManipulationLeaf(SkillLeaf):
         self.ctx = StepContext(self.robot, self.memory)
         self.queue = StepQueue(steps)
         self.image_id: int | None = None
+        self.docked_at: Pose2D | None = None
+        self.pending: LeafFailure | None = None
         return self.on_poll()
 
     def on_poll(self) -> Status:
-        done = self.queue.tick(self.ctx)
+        try:
+            done = self.queue.tick(self.ctx)
+        except LeafFailure as failure:
+            if self.pending is not None:  # the clean-up itself failed: report the first failure
+                raise self.pending from None
+            # Before failing, leave the robot as the tree's recoveries expect it: the arm in its driving pose, the
+            # base back where Navigate docked (the last approach left it too close to the furniture to turn).
+            self.pending = failure
+            self.queue = StepQueue(self.leave_steps(optional=True))
+            self.feedback(f"{failure.message}; backing off")
+            return Status.RUNNING
         if done:
+            if self.pending is not None:
+                raise self.pending
             return Status.SUCCESS
         step = self.queue.current
         self.feedback(step.label if step is not None else "")
         return Status.RUNNING
 
-    def stop_motion(self) -> None:
-        if "queue" in self.__dict__:
-            self.queue.stop(self.ctx)
-        self.robot.arm.stop()
-        self.robot.base.stop()
+    def leave_steps(self, optional: bool = False) -> list[Step]:
+        """The last steps of a script, and the clean-up after a failure: tuck the arm over the deck, drive the base
+        back to where Navigate docked it if the last approach moved it, then stow the arm in its driving pose
+        (which, docked close, would reach over the table's edge) (`optional`: an arm motion that cannot be planned
+        is skipped)."""
+        steps: list[Step] = [
+            self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED), optional=optional)
+        ]
+        if self.docked_at is not None:
+            steps.append(BaseTo("backing off to the docking point", self.docked_at, best_effort=True))
+        steps.append(
+            self.arm_move("stowing the arm", lambda q: self.motion.to_configuration(q, LOOK_AHEAD), optional=optional)
+        )
+        return steps
 
     # ------------------------------------------------------------------ frames
     def to_base(self, point_map: Sequence[float]) -> FloatArray:
@@ -171,6 +196,7 @@ class ManipulationLeaf(SkillLeaf):
         if moved < 0.03 and turned < math.radians(5):
             return []
         self.ctx.notes.append(f"closing in on {what}: {moved:.2f} m, it is then {distance:.2f} m away")
+        self.docked_at = pose
         return [BaseTo(f"driving {moved:.2f} m closer to {what}", goal, best_effort=True)]
 
     def look_steps(self, point_base: FloatArray, what: str, distance: float | None = None) -> list[Step]:
@@ -200,7 +226,7 @@ class ManipulationLeaf(SkillLeaf):
             self.fail("unreachable", f"the wrist camera cannot look at {what} from any of its viewing poses")
         goal = q_view
         return [
-            self.arm_move(f"looking at {what}", lambda q: self.motion.to_configuration(q, goal)),
+            self.arm_move(f"looking at {what}", lambda q: self.direct_or_tucked(q, goal)),
             AwaitImage(f"looking at {what}", None, self._set_image),
         ]
 
@@ -254,12 +280,12 @@ class ManipulationLeaf(SkillLeaf):
         self.ctx.notes.append(f"segmented {what}: {len(cloud)} points in image {cloud.image_id}")
         return cloud
 
-    def stow_steps(self) -> list[Step]:
-        """Back to the viewing configuration the navigation skills drive with, through the tucked pose."""
-        return [
-            self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED)),
-            self.arm_move("stowing the arm", lambda q: self.motion.to_configuration(q, LOOK_AHEAD)),
-        ]
+    def direct_or_tucked(self, q: FloatArray, goal: FloatArray) -> Any:
+        """The direct path to `goal`, or where none is found, the detour through the tucked pose."""
+        try:
+            return self.motion.to_configuration(q, goal)
+        except NoPath:
+            return self.motion.through(q, [TUCKED, goal])
 
     def tucked_move(self, label: str, goal: FloatArray, watch: bool = False) -> list[Step]:
         """To `goal` through the tucked pose (`TUCKED`, the arm folded over the deck): a swing from
