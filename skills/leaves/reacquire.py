@@ -36,6 +36,7 @@ from py_trees.ports import PortInformation
 
 from dream_bt.nodes.action_node import ERROR_CODE_PORT, error_code_port
 from dream_bt.nodes.base import Status
+from drivers.interfaces import CollisionStop
 from skills.camera_view import look_configuration, robot_model
 from skills.leaf import SkillLeaf, config_port, query_port, target_port
 from skills.observe import NewFrameLooks, SightingVote
@@ -116,7 +117,15 @@ class Reacquire(SkillLeaf):
         return Status.RUNNING
 
     def on_poll(self) -> Status:
-        done = self.sweep.step()
+        try:
+            done = self.sweep.step()
+        except CollisionStop as stop:
+            # A turn that meets furniture (the base docked close to it, as Pickup and Place dock) ends the sweep,
+            # not the search: what the frames showed so far, and the memory, still answer (as Explore's look).
+            self.stats["sweep_blocked"] = self.stats.get("sweep_blocked", 0) + 1
+            self.robot.base.stop()
+            self.feedback(f"the sweep met something ({stop.reason}); looking with what it saw")
+            done = True
         now = self.now()
         if self.faced_at is None and self.sweep.index >= 1:
             # The first phase (face the target, tilt the camera) is over: look once the frames show it.

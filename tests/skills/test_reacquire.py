@@ -78,3 +78,33 @@ def test_reacquire_fails_not_found_when_the_orange_went_far(tmp_path: Path) -> N
     assert run.status == "FAILURE"
     assert run.error_code == "not_found" and run.outputs["why"] == "not_found"
     assert run.outputs["t"] == cached
+
+
+def test_a_sweep_that_meets_furniture_ends_the_sweep_not_the_search(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Given the orange cached, and a base docked so close to the furniture that its sweep touches it
+    from drivers.interfaces import CollisionStop
+    from skills.sweep import Sweep
+
+    session = sim_session(str(_scene_near_table(tmp_path)), seed=0, human="never", width=320, height=240)
+    seen = tick_leaf('<LookAround sweep="30" floor_speed="0" query="orange" target="{t}"/>', session, budget_s=10)
+    assert seen.status == "SUCCESS", seen.message
+    real_step = Sweep.step
+    calls = {"n": 0}
+
+    def step_until_contact(self: Sweep) -> bool:
+        # The base meets the table a second into the sweep itself (after facing the cache and tilting the camera).
+        calls["n"] += self.index >= 1
+        if calls["n"] == 10:
+            self.robot.base.stop()
+            raise CollisionStop("base", "the base touched table_1 and stopped")
+        return real_step(self)
+
+    monkeypatch.setattr(Sweep, "step", step_until_contact)
+    # When Reacquire looks for it, then the contact ends the sweep and the leaf answers from what it saw and from
+    # the memory (found, or not found), instead of failing as blocked and ending the tree's recovery
+    run = tick_leaf('<Reacquire query="orange" target="{t}"/>', session, inputs={"t": seen.outputs["t"]}, budget_s=30)
+    assert calls["n"] >= 10
+    assert run.status in ("SUCCESS", "FAILURE") and run.error_code in ("", "not_found"), run.message
+    assert isinstance(run.leaf, Reacquire) and run.leaf.stats["sweep_blocked"] == 1
