@@ -39,8 +39,8 @@ from skills.leaf import config_port, query_port, target_port
 from skills.manipulation.grasp import Grasp, heuristic_grasps
 from skills.manipulation.grasp_plan import PlannedGrasp, choose_grasp
 from skills.manipulation.grasp_proposals import GraspServerClient, GraspServerError, on_mask, to_grasp
-from skills.manipulation.ik import OutOfReach, solve_ik
-from skills.manipulation.manipulation_leaf import BASKET_FLOOR, BASKET_WALL_TOP, ManipulationLeaf
+from skills.manipulation.ik import OutOfReach
+from skills.manipulation.manipulation_leaf import ManipulationLeaf
 from skills.manipulation.object_cloud import ObjectCloud
 from skills.manipulation.steps import CloseOnObject, GripperTo, Step, StepContext
 from skills.target import Target
@@ -178,21 +178,13 @@ class Pickup(ManipulationLeaf):
         ]
 
     def _drop_configuration(self, q_now: np.ndarray) -> np.ndarray:
-        """A top-down TCP pose over the basket's centre, high enough for the held object to clear its walls."""
+        """Over the basket, high enough for the held object to clear its walls."""
         assert self.planned is not None
-        cloud_height = float(np.ptp(self.cloud.points[:, 2]))
-        clearance = BASKET_WALL_TOP + 0.05 + max(cloud_height, self.planned.grasp.width)
-        why = ""
-        for yaw in (0.0, np.pi / 2, -np.pi / 2, np.pi):
-            T = np.eye(4)
-            c, s = np.cos(yaw), np.sin(yaw)
-            T[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ np.diag([1.0, -1.0, -1.0])
-            T[:3, 3] = [BASKET_FLOOR[0], BASKET_FLOOR[1], clearance]
-            try:
-                return solve_ik(self.model, T, [q_now], self.motion.planner.collision, restarts=12)
-            except OutOfReach as exc:
-                why = str(exc)
-        self.fail("unreachable", f"the arm cannot reach over the basket with {self.query}: {why}")
+        size = max(float(np.ptp(self.cloud.points[:, 2])), self.planned.grasp.width)
+        q = self.basket_drop_configuration(q_now, size)
+        if q is None:
+            self.fail("unreachable", f"the arm cannot reach over the basket with {self.query}")
+        return q
 
 
 __all__ = ["Pickup"]

@@ -27,13 +27,13 @@ from drivers.robot.model import FOOTPRINT_M, HOME, LOOK_AHEAD, Box
 from skills.camera_view import robot_model
 from skills.leaf import SkillLeaf
 from skills.manipulation.arm_motion import ArmMotion
-from skills.manipulation.ik import OutOfReach
+from skills.manipulation.ik import OutOfReach, solve_ik
 from skills.manipulation.joint_planner import NoPath
 from skills.manipulation.object_cloud import ObjectCloud
 from skills.manipulation.perceive import segment_object
 from skills.manipulation.scene_boxes import boxes_from_points
 from skills.manipulation.standoff import approach_pose
-from skills.manipulation.steps import ArmMove, AwaitImage, BaseTo, Decide, Step, StepContext, StepQueue
+from skills.manipulation.steps import ArmMove, AwaitImage, BaseTo, Decide, GripperTo, Step, StepContext, StepQueue
 
 FloatArray = NDArray[np.float64]
 
@@ -121,6 +121,10 @@ class ManipulationLeaf(SkillLeaf):
         steps: list[Step] = [
             self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED), optional=optional)
         ]
+        if optional and self.ctx.held_width is not None:
+            # A failure with the object in the gripper (Place's re-grasp, a blocked way to the basket): it goes
+            # back into the basket, where the tree's next try looks for it.
+            steps.append(self.decide("putting the object back into the basket", self._back_into_basket))
         if self.docked_at is not None:
             steps.append(BaseTo("backing off to the docking point", self.docked_at, best_effort=True))
         steps.append(
@@ -279,6 +283,30 @@ class ManipulationLeaf(SkillLeaf):
             self.fail("not_found", cloud)
         self.ctx.notes.append(f"segmented {what}: {len(cloud)} points in image {cloud.image_id}")
         return cloud
+
+    def basket_drop_configuration(self, q_now: FloatArray, size: float) -> FloatArray | None:
+        """A top-down TCP pose over the basket's centre, high enough for a held object of `size` metres to clear
+        its walls by 5 cm (None: out of reach)."""
+        for yaw in (0.0, np.pi / 2, -np.pi / 2, np.pi):
+            T = np.eye(4)
+            c, s = np.cos(yaw), np.sin(yaw)
+            T[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ np.diag([1.0, -1.0, -1.0])
+            T[:3, 3] = [BASKET_FLOOR[0], BASKET_FLOOR[1], BASKET_WALL_TOP + 0.05 + size]
+            try:
+                return solve_ik(self.model, T, [q_now], self.motion.planner.collision, restarts=12)
+            except OutOfReach:
+                continue
+        return None
+
+    def _back_into_basket(self, ctx: StepContext) -> Sequence[Step]:
+        q_drop = self.basket_drop_configuration(ctx.joints(), 0.12)
+        if q_drop is None:
+            return []
+        goal = q_drop
+        return [
+            self.arm_move("over the basket", lambda q: self.direct_or_tucked(q, goal), optional=True),
+            GripperTo("letting go over the basket", self.robot.gripper.range_m[1]),
+        ]
 
     def direct_or_tucked(self, q: FloatArray, goal: FloatArray) -> Any:
         """The direct path to `goal`, or where none is found, the detour through the tucked pose."""
