@@ -199,7 +199,8 @@ def run_scene_trial(spec: SceneTrialSpec, run_tree: RunTree) -> ManipResult:
         out.stats = skill_stats(run.leaf)
     out.support = session.sim.ground_truth.object_support(pick)
     out.pickup_attempted = attempts(out.stats, "Pickup") > 0
-    out.pickup_success = out.pickup_attempted and reached_basket(session, pick)
+    # A Pickup leaf must have succeeded: an object put into the basket by a failed leaf's clean-up was not picked.
+    out.pickup_success = out.stats.get("Pickup", {}).get("succeeded", 0) > 0 and reached_basket(session, pick)
     out.place_attempted = attempts(out.stats, "Place") > 0
     out.place_success = out.place_attempted and out.support == place
     out.success = out.place_success

@@ -5,7 +5,8 @@ household objects, each in several poses. Here the table is S1's ``table_1`` wit
 removed; trial j puts object ``j % 10`` of `ABLATION_OBJECTS` (S1's items that fit the 86 mm gripper) at a seeded
 pose on it (along the whole edge, 0.08 to 0.25 m in from it, any yaw), and the robot starts facing that edge
 with its front `START_GAP_M` from it. The tree looks (a second's sleep, so that the memory integrates the view,
-then Localize) and picks (Pickup with the configuration's ports); success is the object in the robot's basket.
+then Localize) and picks (Pickup with the configuration's ports); success is Pickup's success with the object in
+the robot's basket.
 
 Every configuration sees the same placements and the same simulator seed (`seed * 1000 + j`), so the rows
 differ only in how the arm grasps.
@@ -217,7 +218,8 @@ def tabletop_tree(config: AblationConfig) -> str:
 
 
 def run_tabletop_trial(spec: TabletopTrialSpec, run_tree: RunTree) -> ManipResult:
-    """Run one tabletop trial and score it: success is the object in the robot's basket (the truth).
+    """Run one tabletop trial and score it: success is the Pickup leaf's success with the object in the robot's
+    basket (the truth).
 
     Args:
         spec: the trial.
@@ -246,7 +248,9 @@ def run_tabletop_trial(spec: TabletopTrialSpec, run_tree: RunTree) -> ManipResul
         out.stats = skill_stats(run.leaf)
     out.support = session.sim.ground_truth.object_support(name)
     out.pickup_attempted = attempts(out.stats, "Pickup") > 0
-    out.pickup_success = out.pickup_attempted and reached_basket(session, name)
+    # The Pickup leaf must have said so too: an object that went into the basket through a failure's clean-up
+    # (the leaf puts back what it holds) was not picked by the grasp being measured.
+    out.pickup_success = out.stats.get("Pickup", {}).get("succeeded", 0) > 0 and reached_basket(session, name)
     out.success = out.pickup_success
     out.events = object_events(session, name)
     if not out.success:

@@ -170,7 +170,11 @@ def test_one_tabletop_trial_per_configuration_runs_and_is_scored_from_the_truth(
         assert (r.kind, r.object, r.configuration, r.index) == ("tabletop", "apple", spec.configuration.name, 1)
         assert isinstance(r.success, bool) and r.success == r.pickup_success
         assert r.pickup_attempted == (r.stats["Pickup"]["attempts"] > 0)
-        assert r.success or r.support != BASKET  # the basket as the support counts as a success
+        # A success is the basket as the support and Pickup's own success: what a failed leaf's clean-up put into
+        # the basket is not a pickup.
+        picked = r.stats["Pickup"].get("succeeded", 0) > 0
+        assert picked or not r.success
+        assert r.success or not (picked and r.support == BASKET)
         assert r.success or (r.stage in ("localize", "pickup", "timeout") and r.reason)
         assert all(e.split(":")[0] in HARM_KINDS and e.split(": ", 1)[1].startswith("apple") for e in r.events)
         assert r.robot_time_s > 0 and not r.place_attempted
