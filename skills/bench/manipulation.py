@@ -21,12 +21,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
 import statistics
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -36,8 +34,9 @@ from dream_bt.errors import MissingImplementationError
 from skills.bench import arm_timing
 from skills.bench.manip_trial import HARM_KINDS, ManipResult, SceneTrialSpec, format_trial, run_scene_trial
 from skills.bench.nav_trial import RunTree, inline_includes
+from skills.bench.processes import run_in_processes
 from skills.bench.stats import Rate
-from skills.bench.tabletop import AblationConfig, TabletopTrialSpec, ablation_configs, run_tabletop_trial, unavailable
+from skills.bench.tabletop import TabletopTrialSpec, ablation_configs, run_tabletop_trial
 
 SCENES = ("S1", "S2", "S3", "S4")
 PICK_AND_PLACE_TREE = Path(__file__).resolve().parents[2] / "trees" / "pick_and_place.xml"
@@ -101,8 +100,7 @@ def trial_specs(cfg: ManipBenchConfig) -> list[Spec]:
         text = inline_includes(PICK_AND_PLACE_TREE)
         specs += [SceneTrialSpec(s, k, cfg.seed, text, cfg.time_limit_s) for s in cfg.scenes for k in range(cfg.trials)]
     for row in ablation_configs(cfg.grasp_server):
-        if not unavailable(row):
-            specs += [TabletopTrialSpec(j, cfg.seed, row, cfg.grasp_server) for j in range(cfg.ablation_trials)]
+        specs += [TabletopTrialSpec(j, cfg.seed, row, cfg.grasp_server) for j in range(cfg.ablation_trials)]
     return specs
 
 
@@ -113,31 +111,10 @@ def run_spec(spec: Spec, run_tree: RunTree) -> ManipResult:
     return run_tabletop_trial(spec, run_tree)
 
 
-def _one_thread() -> None:
-    import torch
-
-    torch.set_num_threads(1)
-
-
-def _run_one(job: tuple[Spec, RunTree]) -> ManipResult:
-    return run_spec(*job)
-
-
 def run_trials(specs: Sequence[Spec], run_tree: RunTree, jobs: int) -> Iterator[ManipResult]:
-    """The trials' results in the order of `specs`, from this process (`jobs` 1) or from `jobs` processes.
-
-    Each trial depends only on its spec, so the processes give what a serial run gives.
-    """
-    if jobs <= 1:
-        for spec in specs:
-            yield run_spec(spec, run_tree)
-        return
-    # fork, one torch thread per worker: as `skills.bench.navigation.run_trials` (a forked child must not enter
-    # the parent's OpenMP pool). Elsewhere, spawn.
-    methods = multiprocessing.get_all_start_methods()
-    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_one_thread) as pool:
-        yield from pool.map(_run_one, [(spec, run_tree) for spec in specs])
+    """The trials' results in the order of `specs`, from this process (`jobs` 1) or from `jobs` processes
+    (`skills.bench.processes`: the same results as a serial run)."""
+    return run_in_processes(run_spec, specs, run_tree, jobs)
 
 
 # ------------------------------------------------------------------------------------------------ summaries
@@ -170,12 +147,8 @@ def scene_summary(results: Sequence[ManipResult]) -> dict[str, Any]:
     }
 
 
-def ablation_summary(row: AblationConfig, results: Sequence[ManipResult]) -> dict[str, Any]:
-    """One configuration's success over its trials, with the object's pushed / tipped / fell / slipped events;
-    a row this installation cannot run says why."""
-    why = unavailable(row)
-    if why:
-        return {"not_run": why}
+def ablation_summary(results: Sequence[ManipResult]) -> dict[str, Any]:
+    """One configuration's success over its trials, with the object's pushed / tipped / fell / slipped events."""
     out = _rate_json(Rate(sum(r.success for r in results), len(results)), "trials")
     for kind in HARM_KINDS:
         out[kind] = sum(r.count(kind) for r in results)
@@ -223,7 +196,7 @@ def bench_json(
     if cfg.ablation_trials > 0:
         for row in ablation_configs(cfg.grasp_server):
             mine = [r for r in results if r.kind == "tabletop" and r.configuration == row.name]
-            out["ablation"][row.name] = ablation_summary(row, mine)
+            out["ablation"][row.name] = ablation_summary(mine)
     out.update(timing)
     out["targets"] = [{"target": t, "verdict": v, "value": n} for t, v, n in targets(out)]
     out["trials"] = [r.to_json(wall) for r in results]
@@ -246,9 +219,6 @@ def format_table(summary: dict[str, Any]) -> str:
     )
     lines += [head, "-" * len(head)]
     for name, v in summary["ablation"].items():
-        if "not_run" in v:
-            lines.append(f"{name:<34} not run: {v['not_run']}")
-            continue
         lines.append(f"{name:<34} {_cells(v, 'trials')} {v['pushed']:>6} {v['tipped']:>6} {v['slipped']:>7}")
     if not summary["ablation"]:
         lines.append("(no ablation trials)")

@@ -20,12 +20,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import multiprocessing
 import statistics
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -33,6 +31,7 @@ from typing import Any
 from dream_bt.errors import MissingImplementationError
 from skills.bench.astar_timing import AstarTiming, time_astar
 from skills.bench.nav_trial import RunTree, TrialResult, TrialSpec, inline_includes, run_trial
+from skills.bench.processes import run_in_processes
 from skills.bench.stats import Rate
 
 SCENES = ("S1", "S2", "S3", "S4")
@@ -99,32 +98,10 @@ def trial_specs(cfg: NavBenchConfig) -> list[TrialSpec]:
     ]
 
 
-def _one_thread() -> None:
-    import torch
-
-    torch.set_num_threads(1)
-
-
-def _run_one(job: tuple[TrialSpec, RunTree]) -> TrialResult:
-    return run_trial(*job)
-
-
 def run_trials(specs: Sequence[TrialSpec], run_tree: RunTree, jobs: int) -> Iterator[TrialResult]:
-    """The trials' results in the order of `specs`, from this process (`jobs` 1) or from `jobs` processes.
-
-    Each trial depends only on its spec, so the processes give what a serial run gives.
-    """
-    if jobs <= 1:
-        for spec in specs:
-            yield run_trial(spec, run_tree)
-        return
-    # fork: the workers start with this process's imports and models (loading MiniLM takes ~20 s). A forked
-    # child must not enter torch's OpenMP thread pool that the parent started (it hangs, seen here), so each
-    # worker computes with one thread, as torch's own DataLoader workers do. Elsewhere, spawn.
-    methods = multiprocessing.get_all_start_methods()
-    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_one_thread) as pool:
-        yield from pool.map(_run_one, [(spec, run_tree) for spec in specs])
+    """The trials' results in the order of `specs`, from this process (`jobs` 1) or from `jobs` processes
+    (`skills.bench.processes`: the same results as a serial run)."""
+    return run_in_processes(run_trial, specs, run_tree, jobs)
 
 
 def progress_line(r: TrialResult, done: int, total: int) -> str:

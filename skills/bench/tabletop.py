@@ -98,21 +98,12 @@ HEURISTIC_SINGLE = AblationConfig("heuristic, single stage", two_stage=False)
 HEURISTIC_TWO_STAGE = AblationConfig("heuristic, two stage", two_stage=True)
 PROPOSALS_TWO_STAGE = AblationConfig("proposals + heuristic, two stage", two_stage=True, proposals=True)
 PROPOSALS_ONLY = AblationConfig("proposals only, single stage", two_stage=False, proposals=True, heuristic=False)
-HEURISTIC_SWITCH = "heuristic_grasp"
-"""The ManipulationConfig field a proposals-only row needs (False: no heuristic grasp among the candidates)."""
 
 
 def ablation_configs(grasp_server: str) -> tuple[AblationConfig, ...]:
     """The rows: the heuristic ones always, the grasp server's only when one is given."""
     rows = (HEURISTIC_SINGLE, HEURISTIC_TWO_STAGE)
     return rows + ((PROPOSALS_TWO_STAGE, PROPOSALS_ONLY) if grasp_server else ())
-
-
-def unavailable(config: AblationConfig) -> str:
-    """Why this installation cannot run the row ("" when it can): a row the leaves have no switch for."""
-    if not config.heuristic and HEURISTIC_SWITCH not in {f.name for f in dataclasses.fields(ManipulationConfig)}:
-        return f"the Pickup leaf cannot leave out the heuristic grasp (no ManipulationConfig.{HEURISTIC_SWITCH})"
-    return ""
 
 
 @dataclass(frozen=True)
@@ -128,18 +119,13 @@ class RunConfig:
 
 
 def manipulation_config(config: AblationConfig, grasp_server: str) -> ManipulationConfig:
-    """The manipulation section of a row (the project's defaults but for the row's choices).
-
-    Raises:
-        ValueError: the row needs a switch the leaves lack (`unavailable`).
-    """
-    why = unavailable(config)
-    if why:
-        raise ValueError(f"{config.name}: {why}")
-    changes: dict[str, Any] = {"two_stage": config.two_stage, "grasp_server": grasp_server if config.proposals else ""}
-    if not config.heuristic:
-        changes[HEURISTIC_SWITCH] = False
-    return dataclasses.replace(ManipulationConfig(), **changes)
+    """The manipulation section of a row (the project's defaults but for the row's choices)."""
+    return dataclasses.replace(
+        ManipulationConfig(),
+        two_stage=config.two_stage,
+        grasp_server=grasp_server if config.proposals else "",
+        heuristic_grasp=config.heuristic,
+    )
 
 
 @dataclass(frozen=True)
@@ -275,5 +261,4 @@ __all__ = [
     "run_tabletop_trial",
     "tabletop_scene",
     "tabletop_tree",
-    "unavailable",
 ]

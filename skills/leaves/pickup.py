@@ -131,10 +131,9 @@ class Pickup(ManipulationLeaf):
         if not cfg.grasp_server:
             return []
         view = self.localizer.image_view(cloud.image_id)
-        segmenter = getattr(self.localizer, "segmenter", None)
-        if view is None or view.depth is None or segmenter is None:
+        if view is None or view.depth is None or cloud.mask is None or not cloud.segmented:
             return []
-        mask = np.asarray(segmenter.segment(view, cloud.box), bool)
+        mask = cloud.mask
         try:
             proposals = GraspServerClient(cfg.grasp_server, cfg.grasp_timeout).propose(
                 view.rgb, view.depth, view.intrinsics, mask, self.query

@@ -31,7 +31,7 @@ from skills.manipulation.ik import OutOfReach, solve_ik
 from skills.manipulation.joint_planner import NoPath
 from skills.manipulation.object_cloud import ObjectCloud
 from skills.manipulation.perceive import segment_object
-from skills.manipulation.scene_boxes import boxes_from_points
+from skills.manipulation.scene_boxes import boxes_from_points, points_map_to_base
 from skills.manipulation.standoff import approach_pose
 from skills.manipulation.steps import ArmMove, AwaitImage, BaseTo, Decide, GripperTo, Step, StepContext, StepQueue
 
@@ -135,10 +135,7 @@ class ManipulationLeaf(SkillLeaf):
     # ------------------------------------------------------------------ frames
     def to_base(self, point_map: Sequence[float]) -> FloatArray:
         """A map point in the robot base frame, by SLAM's base pose."""
-        pose = self.robot.slam.base_pose()
-        c, s = math.cos(pose.theta), math.sin(pose.theta)
-        dx, dy = float(point_map[0]) - pose.x, float(point_map[1]) - pose.y
-        return np.array([c * dx + s * dy, -s * dx + c * dy, float(point_map[2])])
+        return points_map_to_base([point_map], self.robot.slam.base_pose().as_matrix())[0]
 
     def camera_in_base(self) -> FloatArray:
         """The camera optical frame in the base frame, from the joint encoders."""
@@ -155,11 +152,8 @@ class ManipulationLeaf(SkillLeaf):
         cfg = self.manipulation
         pose = self.robot.slam.base_pose()
         _, pts_map = self.memory.points_near(np.array([pose.x, pose.y, 0.6]), cfg.scene_radius + 0.6)
-        pts = np.asarray(pts_map, np.float64).reshape(-1, 3)
+        pts = points_map_to_base(pts_map, pose.as_matrix())
         if len(pts):
-            c, s = math.cos(pose.theta), math.sin(pose.theta)
-            dx, dy = pts[:, 0] - pose.x, pts[:, 1] - pose.y
-            pts = np.column_stack([c * dx + s * dy, -s * dx + c * dy, pts[:, 2]])
             inside = (np.abs(pts[:, 0]) < FOOTPRINT_M[0] / 2 + 0.03) & (np.abs(pts[:, 1]) < FOOTPRINT_M[1] / 2 + 0.03)
             keep = ~(inside & (pts[:, 2] < 0.7))
             for centre, radius, floor in keep_out:

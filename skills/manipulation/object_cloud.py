@@ -33,6 +33,7 @@ class ObjectCloud:
         mask_pixels: how many pixels the mask had (before invalid depths were dropped).
         segmented: False when no segmenter was configured and the box's depth was used instead.
         support_z: the height of what the object stands on, from the depth around the mask (None: not seen).
+        mask: the (H, W) mask in that image (for the grasp server's proposals, kept only where they lie on it).
     """
 
     points: FloatArray
@@ -41,6 +42,7 @@ class ObjectCloud:
     mask_pixels: int
     segmented: bool = True
     support_z: float | None = None
+    mask: NDArray[np.bool_] | None = None
 
     def __len__(self) -> int:
         return int(self.points.shape[0])

@@ -57,7 +57,7 @@ def segment_object(
     if len(points) < min_points:
         return f"the mask of {query} in image {outcome.image_id} holds {len(points)} depth points; {min_points} needed"
     support = support_height(view.depth, mask, view.intrinsics, T_base_camera, points)
-    return ObjectCloud(points, int(outcome.image_id), box, int(mask.sum()), segmenter is not None, support)
+    return ObjectCloud(points, int(outcome.image_id), box, int(mask.sum()), segmenter is not None, support, mask)
 
 
 __all__ = ["segment_object"]

@@ -13,7 +13,6 @@ whatever the current step started (the arm, the gripper, the base).
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -383,11 +382,6 @@ class StepQueue:
             self._current.stop(ctx)
         self._current = None
         self._queue.clear()
-
-
-def distance_text(a: Pose2D, b: Pose2D) -> str:
-    """'0.32 m' between two poses on the floor plan."""
-    return f"{math.hypot(a.x - b.x, a.y - b.y):.2f} m"
 
 
 __all__ = [
