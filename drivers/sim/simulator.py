@@ -14,13 +14,16 @@ Usage::
 Time advances in control ticks of 1/20 s; the camera captures at 15 Hz and SLAM processes every third frame
 (5 Hz). Images are rendered lazily, when a frame is asked for, from a snapshot taken at capture, with noise seeded
 by the frame id, so that the output does not depend on when or whether frames are read.
+
+The simulator steps the base and the arm itself and owns the parts that are concepts of their own: the gripper and
+the object it holds (`drivers.sim.hand.SimHand`), the camera's kept frames (`drivers.sim.frames.FrameStore`), the
+contact model, SLAM and the human; every random draw comes from a generator seeded here by (scene, seed, purpose).
 """
 
 from __future__ import annotations
 
 import math
 import zlib
-from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -39,12 +42,11 @@ from drivers.interfaces import (
     Pose2D,
     RGBDFrame,
     Robot,
-    SensorDropout,
     Twist2D,
     Unreachable,
 )
 from drivers.sim.contact import ContactConfig, ContactModel, gripper_shapes
-from drivers.sim.depth_noise import DepthNoiseConfig, apply_depth_noise
+from drivers.sim.depth_noise import DepthNoiseConfig
 from drivers.sim.devices import (
     GroundTruth,
     SimArm,
@@ -55,11 +57,13 @@ from drivers.sim.devices import (
     SimGripper,
     SimSlam,
 )
+from drivers.sim.frames import FrameStore
 from drivers.sim.geometry import Rect, rects_overlap
-from drivers.sim.grasping import GraspConfig, PendingSlip, SlipConfig, draw_slip, grasp_candidate, grasp_quality
+from drivers.sim.grasping import GraspConfig, SlipConfig
+from drivers.sim.hand import SimHand
 from drivers.sim.human import Human
-from drivers.sim.landing import ROBOT_BASKET, RobotBasket, land
-from drivers.sim.render import Layout, Renderer, RenderResult
+from drivers.sim.landing import ROBOT_BASKET, RobotBasket
+from drivers.sim.render import Renderer, RenderResult
 from drivers.sim.scene import HumanSpec, Scene, load_scene
 from drivers.sim.slam import SlamConfig, SlamModel
 from drivers.sim.world import World
@@ -102,16 +106,6 @@ class SimConfig:
     frames_kept: int = 8
 
 
-@dataclass
-class _Capture:
-    frame_id: int
-    stamp: float
-    T_world_base: FloatArray
-    T_base_camera: FloatArray
-    layout: Layout
-    dropped: bool
-
-
 def _seed(*parts: object) -> int:
     return zlib.crc32("|".join(str(p) for p in parts).encode())
 
@@ -150,8 +144,6 @@ class Simulator:
         self._tick_dt = 1.0 / self.cfg.control_hz
         self._tick = 0
         self._requested = 0.0
-        self._next_frame = 0
-        self._frame_id = 0
         # Base
         self._base_pose = self.scene.start
         if self._footprint_collides(self._base_pose):
@@ -169,32 +161,36 @@ class Simulator:
         self._traj: JointTrajectory | None = None
         self._traj_t = 0.0
         self._arm_status = MotionStatus(MotionState.IDLE)
-        # Gripper
-        self._grip_range = tuple(float(v) for v in self.model.gripper_range_m)
-        self._grip_w = self._grip_range[1]
-        self._grip_target = self._grip_w
-        self._grip_status = MotionStatus(MotionState.IDLE)
-        self._grip_close_start_w = self._grip_w
-        self._held: str | None = None
-        self._T_tcp_obj: FloatArray | None = None
-        self._grasps = 0
-        self._slip: PendingSlip | None = None
         # Contact and the rear basket come from the robot description (docs/robot.md).
+        lo, hi = (float(v) for v in self.model.gripper_range_m)
         urdf = getattr(self.model, "urdf_path", None)
         self.basket = RobotBasket.from_urdf(urdf) if urdf is not None else RobotBasket()
         shapes = gripper_shapes(urdf, self.cfg.contact.include_camera) if urdf is not None else []
-        self.contact = ContactModel(self.cfg.contact, shapes, self._grip_range[1])
+        self.contact = ContactModel(self.cfg.contact, shapes, hi)
+        # Gripper and grasping (`drivers.sim.hand`); each grasp's slip is drawn from its own seeded generator.
+        self.hand = SimHand(
+            self,
+            self.world,
+            self.basket,
+            self.events,
+            (lo, hi),
+            lambda name, n: np.random.default_rng(_seed(self.scene.name, self.seed, "slip", name, n)),
+        )
         # Sensors
         self.slam = SlamModel(
             self.cfg.slam, np.random.default_rng(_seed(self.scene.name, seed, "slam")), self._base_pose
         )
-        self._cam_rng = np.random.default_rng(_seed(self.scene.name, seed, "camera-dropout"))
-        self._captures: OrderedDict[int, _Capture] = OrderedDict()
-        self._rendered: OrderedDict[int, tuple[RenderResult, NDArray[np.float32]]] = OrderedDict()
-        self._layout_cache: Layout | None = None
+        # Camera frames (`drivers.sim.frames`); a frame's depth noise is seeded by its id.
+        self.frames = FrameStore(
+            self.world,
+            self.renderer,
+            self.intrinsics,
+            self,
+            np.random.default_rng(_seed(self.scene.name, seed, "camera-dropout")),
+            lambda frame_id: np.random.default_rng(_seed(self.scene.name, self.seed, "depth", frame_id)),
+        )
         human = self.cfg.human or self.scene.human
         self.human = Human(human, self.world, np.random.default_rng(_seed(self.scene.name, seed, "human")))
-        self._specular_ids = np.array([i.id for i in self.world.instances.values() if i.specular], dtype=np.int32)
         self.robot = Robot(
             base=SimBase(self),
             arm=SimArm(self),
@@ -236,10 +232,8 @@ class Simulator:
         self._step_base(dt)
         self._carry(before)
         self._step_arm(dt)
-        self._step_gripper(dt)
-        self._follow_held()
-        self._check_slip()
-        while self._next_frame / self.cfg.camera_hz <= self.time + 1e-9:
+        self.hand.step(dt)
+        while self.frames.count / self.cfg.camera_hz <= self.time + 1e-9:
             self._capture()
 
     # ------------------------------------------------------------------ device state (what the facades read)
@@ -251,8 +245,7 @@ class Simulator:
     @property
     def gripper_range(self) -> tuple[float, float]:
         """The fingers' opening range (m)."""
-        lo, hi = self._grip_range
-        return (lo, hi)
+        return self.hand.range
 
     def base_velocity(self) -> Twist2D:
         """The base's current (true) velocity."""
@@ -273,11 +266,11 @@ class Simulator:
 
     def gripper_width(self) -> float:
         """The fingers' opening now (m)."""
-        return float(self._grip_w)
+        return self.hand.width
 
     def gripper_status(self) -> MotionStatus:
         """The gripper's motion status."""
-        return self._grip_status
+        return self.hand.status
 
     def true_base_pose(self) -> Pose2D:
         """The true base pose in the world frame (ground truth)."""
@@ -285,7 +278,7 @@ class Simulator:
 
     def held_object(self) -> str | None:
         """The name of the object in the gripper, if any (ground truth)."""
-        return self._held
+        return self.hand.held
 
     def true_camera_pose(self, frame_id: int | None = None) -> FloatArray:
         """The true camera-to-world pose now, or of a kept frame or a SLAM keyframe (ground truth).
@@ -295,9 +288,9 @@ class Simulator:
         """
         if frame_id is None:
             return self.T_world_base() @ self.T_base_camera()
-        cap = self._captures.get(frame_id)
-        if cap is not None:
-            return cap.T_world_base @ cap.T_base_camera
+        kept = self.frames.camera_pose(frame_id)
+        if kept is not None:
+            return kept
         kf = self.slam.true_camera_pose(frame_id)
         if kf is None:
             raise KeyError(frame_id)
@@ -425,7 +418,7 @@ class Simulator:
             q = traj.sample(t_old + k * (self._traj_t - t_old) / n)
             T = end if k == n else T_wb @ self.model.fk_in_robot_base(q, "tcp")
             motion = T[:3, 3] - prev[:3, 3]
-            for kind, detail in self.contact.step(self.world, self.basket, T_wb, T, self._grip_w, motion):
+            for kind, detail in self.contact.step(self.world, self.basket, T_wb, T, self.hand.width, motion):
                 self.events.append(SimEvent(self.time, kind, detail))
             prev = T
 
@@ -476,7 +469,7 @@ class Simulator:
             self._arm_status = MotionStatus(MotionState.STOPPED)
         self._qd = np.zeros_like(self._q)
 
-    # ------------------------------------------------------------------ gripper and grasping
+    # ------------------------------------------------------------------ gripper (`drivers.sim.hand`) and poses
     def T_world_base(self) -> FloatArray:
         """The true base pose (4x4)."""
         return self._base_pose.as_matrix()
@@ -485,144 +478,29 @@ class Simulator:
         """The true TCP pose (4x4)."""
         return self.T_world_base() @ self.model.fk_in_robot_base(self._q, "tcp")
 
-    def _grasp_candidate(self) -> tuple[str, float, FloatArray] | tuple[None, str, None]:
-        """The object the closing fingers would hold: (name, width, new object pose), or (None, why, None)."""
-        return grasp_candidate(
-            self.world.objects.values(),
-            self.T_world_tcp(),
-            self._grip_close_start_w,
-            self._grip_range[1],
-            self.cfg.grasp,
-        )
-
-    def stop_gripper(self) -> None:
-        """Stop the fingers where they are."""
-        self._grip_target = self._grip_w
-        if self._grip_status.state is MotionState.RUNNING:
-            self._grip_status = MotionStatus(MotionState.STOPPED)
-
-    def _step_gripper(self, dt: float) -> None:
-        if self._grip_status.state is not MotionState.RUNNING:
-            return
-        step = self.cfg.gripper_speed_mps * dt
-        w, target = self._grip_w, self._grip_target
-        if target > w:  # opening
-            self._grip_w = min(target, w + step)
-            # What the fingers can close on is what fits between them at their widest since they last closed,
-            # however many commands the closing then takes (a skill closes in 5 mm steps).
-            self._grip_close_start_w = self._grip_w
-            if self._held is not None:
-                held_w = self._held_width
-                if self._grip_w > held_w + 0.004:
-                    self._release()
-        else:
-            if self._held is not None:  # stalled on the held object
-                self._grip_status = MotionStatus(MotionState.SUCCEEDED)
-                return
-            new_w = max(target, w - step)
-            # Contact happens when the fingers reach the width of an object between them.
-            name, info, pose = self._grasp_candidate()
-            if name is not None and isinstance(info, float) and pose is not None and new_w <= info:
-                self._grip_w = max(info - self.cfg.grasp.squeeze_m, self._grip_range[0])
-                self._attach(name, pose, info)
-                self._grip_status = MotionStatus(MotionState.SUCCEEDED)
-                return
-            self._grip_w = new_w
-            if new_w <= target + 1e-12 and new_w <= 0.005 + self._grip_range[0]:
-                self.events.append(SimEvent(self.time, "grasp_failed", str(info)))
-        if abs(self._grip_w - self._grip_target) < 1e-9:
-            self._grip_status = MotionStatus(MotionState.SUCCEEDED)
-
-    _held_width = 0.0
-
-    def _attach(self, name: str, pose: FloatArray, width: float) -> None:
-        self._held = name
-        self._held_width = width
-        T_tcp = self.T_world_tcp()
-        self._T_tcp_obj = np.linalg.inv(T_tcp) @ pose
-        st = self.world.objects[name]
-        st.held = True
-        self.world.move_object(name, pose, "gripper")
-        self.events.append(SimEvent(self.time, "grasp", f"{name} ({width * 1000:.0f} mm)"))
-        # Whether (and when) it slips is drawn now, per grasp, from its own seeded generator.
-        self._grasps += 1
-        quality = grasp_quality(pose, T_tcp, width, self._grip_range[1], self.cfg.grasp, self.cfg.slip)
-        rng = np.random.default_rng(_seed(self.scene.name, self.seed, "slip", name, self._grasps))
-        self._slip = draw_slip(name, quality, T_tcp[:3, 3], rng, self.cfg.slip)
-
-    def _check_slip(self) -> None:
-        """Drop a slipping object once the TCP has carried it its drawn distance; the fingers, no longer stalled
-        on it, close on to the commanded width (which is how a watching skill sees it go)."""
-        slip = self._slip
-        if slip is None or self._held != slip.name or not slip.due(self.T_world_tcp()[:3, 3]):
-            return
-        self._slip = None
-        moved = float(np.linalg.norm(self.T_world_tcp()[:3, 3] - slip.start))
-        self._let_go("slipped", f"after {moved:.2f} m (p={slip.quality.slip_probability:.2f})")
-        self._grip_close_start_w = self._grip_w  # nothing wider than the fingers now are can be caught again
-        if self._grip_target < self._grip_w - 1e-9:
-            self._grip_status = MotionStatus(MotionState.RUNNING)
-
-    def _follow_held(self) -> None:
-        if self._held is None or self._T_tcp_obj is None:
-            return
-        pose = self.T_world_tcp() @ self._T_tcp_obj
-        if not np.allclose(pose, self.world.objects[self._held].pose, atol=1e-9):
-            self.world.move_object(self._held, pose, "gripper")
-
-    def _release(self) -> None:
-        self._let_go("release", "")
-
-    def _let_go(self, kind: str, why: str) -> None:
-        """The held object leaves the gripper and lands where it falls (`drivers.sim.landing.land`)."""
-        name = self._held
-        if name is None:
-            return
-        self.world.objects[name].held = False
-        self._held = None
-        self._T_tcp_obj = None
-        self._slip = None
-        pose, support, _ = land(self.world, self.basket, self.T_world_base(), name)
-        self.world.move_object(name, pose, support)
-        self.events.append(SimEvent(self.time, kind, f"{name} -> {support}" + (f" ({why})" if why else "")))
-
     def move_gripper(self, width: float) -> None:
-        """Open or close the fingers towards `width` (m).
+        """Open or close the fingers towards `width` (m) (`SimGripper.move_to`).
 
         Raises:
             ValueError: the width is outside the gripper's range.
         """
-        lo, hi = self._grip_range
-        if not (lo - 1e-9 <= width <= hi + 1e-9):
-            raise ValueError(f"gripper width {width} m is outside [{lo}, {hi}]")
-        self._grip_target = float(width)
-        self._grip_status = MotionStatus(MotionState.RUNNING)
+        self.hand.move(width)
+
+    def stop_gripper(self) -> None:
+        """Stop the fingers where they are."""
+        self.hand.stop()
 
     # ------------------------------------------------------------------ camera and SLAM
     def T_base_camera(self) -> FloatArray:
         """The camera optical frame in the base frame (from the arm's kinematics)."""
         return np.asarray(self.model.camera_pose_in_base(self._q))
 
-    def _layout(self) -> Layout:
-        if self._layout_cache is None or self._layout_cache[0] != self.world.layout_version:
-            self._layout_cache = (
-                self.world.layout_version,
-                {n: o.pose.copy() for n, o in self.world.objects.items()},
-            )
-        return self._layout_cache
-
     def _capture(self) -> None:
-        fid = self._frame_id
-        self._frame_id += 1
-        self._next_frame += 1
-        T_bc = self.T_base_camera()
-        dropped = bool(self._cam_rng.random() < self.cfg.camera_dropout_prob)
-        cap = _Capture(fid, self.time, self.T_world_base(), T_bc, self._layout(), dropped)
-        self._captures[fid] = cap
-        while len(self._captures) > self.cfg.frames_kept:
-            self._captures.popitem(last=False)
+        """Capture a camera frame, give it to SLAM, and let the human act on what it shows (`Human.update`)."""
+        T_wb, T_bc = self.T_world_base(), self.T_base_camera()
+        fid = self.frames.capture(self.time, T_wb, T_bc)
         self.slam.observe_frame(fid, self.time, T_bc, slam_tick=fid % self.cfg.slam_every_n_frames == 0)
-        T_wc = cap.T_world_base @ T_bc
+        T_wc = T_wb @ T_bc
         intr = self.intrinsics.scaled(160, 120)
         rng = self.cfg.depth.max_range_m
 
@@ -636,45 +514,24 @@ class Simulator:
             )
 
     def render_capture(self, frame_id: int) -> tuple[RenderResult, NDArray[np.float32]]:
-        """The noiseless rendering and the noisy depth of a captured frame (cached)."""
-        if frame_id in self._rendered:
-            return self._rendered[frame_id]
-        cap = self._captures.get(frame_id)
-        if cap is None:
-            raise SensorDropout("camera", f"frame {frame_id} is not kept any more")
-        T_wc = cap.T_world_base @ cap.T_base_camera
-        r = self.renderer.render(T_wc, self.intrinsics, cap.layout)
-        rng = np.random.default_rng(_seed(self.scene.name, self.seed, "depth", frame_id))
-        depth = apply_depth_noise(r.depth, r.instance, r.cos_view, self._specular_ids, rng, self.cfg.depth)
-        for a in (r.color, r.depth, r.instance, depth):
-            a.setflags(write=False)  # frames are shared between readers: nobody may change them
-        self._rendered[frame_id] = (r, depth)
-        while len(self._rendered) > 3:
-            self._rendered.popitem(last=False)
-        return r, depth
+        """The noiseless rendering and the noisy depth of a captured frame (cached).
+
+        Raises:
+            SensorDropout: the frame is not kept any more.
+        """
+        return self.frames.render(frame_id)
 
     def latest_frame_id(self) -> int | None:
         """The id of the frame `latest_frame` would return, without rendering it (None: it would raise)."""
-        for fid in reversed(self._captures):
-            cap = self._captures[fid]
-            if cap.dropped:
-                continue
-            if self.time - cap.stamp > self.cfg.stream_timeout_s:
-                return None
-            return fid
-        return None
+        return self.frames.latest_id(self.time)
 
     def latest_frame(self) -> RGBDFrame:
-        """The newest kept frame that was not dropped (see `SimCamera.latest_frame`)."""
-        for fid in reversed(self._captures):
-            cap = self._captures[fid]
-            if cap.dropped:
-                continue
-            if self.time - cap.stamp > self.cfg.stream_timeout_s:
-                break
-            r, depth = self.render_capture(fid)
-            return RGBDFrame(fid, cap.stamp, r.color, depth, self.intrinsics, cap.T_base_camera.copy())
-        raise SensorDropout("camera", f"no camera frame in the last {self.cfg.stream_timeout_s} s")
+        """The newest kept frame that was not dropped (see `SimCamera.latest_frame`).
+
+        Raises:
+            SensorDropout: no such frame is younger than `SimConfig.stream_timeout_s`.
+        """
+        return self.frames.latest(self.time)
 
 
 def make_sim(scene: str | Path | Scene = "S1", seed: int = 0, **config: Any) -> Simulator:

@@ -29,6 +29,7 @@ import numpy as np
 
 from drivers.sim.scene import HumanSpec, Scene, load_scene
 from skills.bench.nav_trial import RunTree, TreeRun, skill_stats
+from skills.bench.processes import trial_sim_seed
 from skills.session import SimSession
 
 BASKET = "robot_basket"
@@ -61,7 +62,7 @@ class SceneTrialSpec:
     @property
     def sim_seed(self) -> int:
         """The simulator's seed of this trial (fixed by the benchmark's seed and the trial's number)."""
-        return self.seed * 1000 + self.index
+        return trial_sim_seed(self.seed, self.index)
 
 
 @dataclass

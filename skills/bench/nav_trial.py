@@ -30,6 +30,7 @@ import numpy as np
 
 from drivers.sim.scene import HumanSpec, load_scene
 from skills.bench.floorplan import FloorPlan
+from skills.bench.processes import trial_sim_seed
 from skills.session import SimSession
 
 SUCCESS_DISTANCE_M = 1.0
@@ -84,7 +85,7 @@ class TrialSpec:
     @property
     def sim_seed(self) -> int:
         """The simulator's seed of this trial (fixed by the benchmark's seed and the trial's number)."""
-        return self.seed * 1000 + self.index
+        return trial_sim_seed(self.seed, self.index)
 
 
 @dataclass

@@ -18,6 +18,12 @@ S = TypeVar("S")
 R = TypeVar("R")
 
 
+def trial_sim_seed(seed: int, index: int) -> int:
+    """The simulator's seed of a benchmark's trial: fixed by the benchmark's seed and the trial's number alone, so
+    that a trial runs the same world whichever other trials, scenes or configurations run beside it."""
+    return seed * 1000 + index
+
+
 def _one_thread() -> None:
     import torch
 
@@ -48,4 +54,4 @@ def run_in_processes(run: Callable[[S, Any], R], specs: Sequence[S], run_tree: A
         yield from pool.map(_call, [(run, spec, run_tree) for spec in specs])
 
 
-__all__ = ["run_in_processes"]
+__all__ = ["run_in_processes", "trial_sim_seed"]

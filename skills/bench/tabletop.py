@@ -32,6 +32,7 @@ from skills.bench.manip_trial import (
     trial_rng,
 )
 from skills.bench.nav_trial import RunTree, skill_stats
+from skills.bench.processes import trial_sim_seed
 from skills.config import ManipulationConfig
 from skills.session import SimSession
 
@@ -152,7 +153,7 @@ class TabletopTrialSpec:
     @property
     def sim_seed(self) -> int:
         """The simulator's seed of this trial (the same for every configuration)."""
-        return self.seed * 1000 + self.index
+        return trial_sim_seed(self.seed, self.index)
 
 
 def _to_world(table: Any, x: float, y: float) -> tuple[float, float]:

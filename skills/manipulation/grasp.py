@@ -129,7 +129,7 @@ def footprint_axes(points: FloatArray) -> FootprintAxes:
 def heuristic_grasps(
     points: FloatArray,
     origin_xy: Sequence[float] | FloatArray = (0.0, 0.0),
-    pitches_deg: Sequence[float] = (90.0, 60.0, 45.0, 30.0, 0.0),
+    pitches_deg: Sequence[float] = (90.0, 60.0, 45.0, 30.0, 15.0, 0.0),
     isotropy: float = 0.8,
     palm_clearance: float = 0.015,
     support_band: float = 0.01,
@@ -164,40 +164,64 @@ def heuristic_grasps(
     above = pts[pts[:, 2] > z_bottom + support_band]
     body = above if len(above) >= max(3, len(pts) // 4) else pts
     axes = footprint_axes(body)
-    closing, along = axes.short_axis, axes.long_axis
     sight = axes.middle - np.asarray(origin_xy, np.float64)[:2]
     sight /= max(float(np.linalg.norm(sight)), 1e-9)
     middle = axes.middle
+    across_sight = np.array([-sight[1], sight[0]])
     round_footprint = axes.short_extent >= isotropy * axes.long_extent
-    if round_footprint:
-        closing = np.array([-sight[1], sight[0]])  # across the line of sight
-        along = sight
-    if float(np.dot(along, sight)) < 0:
-        along = -along  # tilt away from the robot, never towards it
-    across = body[:, :2] @ closing
-    width = float(np.percentile(across, 99) - np.percentile(across, 1))
+    # Eq. (11)'s closing axis, and the tilt about it; a round footprint closes across the line of sight.
+    closing = across_sight if round_footprint else axes.short_axis
     if round_footprint:
         # The camera does not see the far side of a round object, so the middle of what it sees lies nearer the
         # robot than the object's centre (about 9 mm for a 75 mm orange seen from 55 deg): for a round footprint,
         # the centre lies half the object's size behind its near side.
         ahead = body[:, :2] @ sight
         near, far = float(np.percentile(ahead, 1)), float(np.percentile(ahead, 99))
-        size = max(width, far - near)
+        size = max(_width(body, closing), far - near)
         middle = middle + (near + size / 2 - float(np.dot(middle, sight))) * sight
     centre = np.array([middle[0], middle[1], (z_top + z_bottom) / 2])
-    closing3 = np.array([closing[0], closing[1], 0.0])
+    # A tilted approach leans along the footprint's other axis, away from the robot; where that axis lies across
+    # the line of sight, the arm would have to reach round the object's side, which it cannot near the edge of
+    # its workspace (a pepper deep on a counter): the tilted grasps are also offered leaning along the line of
+    # sight, closing across it, after the first (our addition).
+    closings = [closing]
+    if abs(float(np.dot(closing, sight))) > math.sin(math.radians(20.0)):
+        closings.append(across_sight)
     grasps = []
     for rank, pitch in enumerate(pitches_deg):
-        p = math.radians(pitch)
-        approach = np.array([math.cos(p) * along[0], math.cos(p) * along[1], -math.sin(p)])
-        # How deep the TCP may go past the object's near surface along this approach, and where that surface is.
-        depth = PALM_DEPTH_M - palm_clearance
-        near = float(np.percentile((body - centre) @ approach, 1))
-        advance = max(0.0, -near - depth)  # stop short of the centre when the centre lies deeper than the palm
-        grasps.append(
-            Grasp(centre - advance * approach, approach, closing3, width, score=1.0 - 0.01 * rank, source="heuristic")
-        )
+        for k, c in enumerate(closings if pitch < 90.0 - 1e-6 else closings[:1]):
+            along = np.array([c[1], -c[0]])
+            if float(np.dot(along, sight)) < 0:
+                along = -along  # tilt away from the robot, never towards it
+            grasps.append(_grasp_at(body, centre, c, along, pitch, 1.0 - 0.01 * (2 * rank + k), palm_clearance))
     return grasps
+
+
+def _width(body: FloatArray, closing: FloatArray) -> float:
+    """The footprint's width along a closing direction (1st to 99th percentile, m)."""
+    across = body[:, :2] @ closing
+    return float(np.percentile(across, 99) - np.percentile(across, 1))
+
+
+def _grasp_at(
+    body: FloatArray,
+    centre: FloatArray,
+    closing: FloatArray,
+    along: FloatArray,
+    pitch_deg: float,
+    score: float,
+    palm_clearance: float,
+) -> Grasp:
+    """The grasp at `centre` closing along `closing` (floor plan), its approach `pitch_deg` below the horizon
+    leaning along `along`, the TCP no deeper into the object than where the palm would touch it."""
+    p = math.radians(pitch_deg)
+    approach = np.array([math.cos(p) * along[0], math.cos(p) * along[1], -math.sin(p)])
+    depth = PALM_DEPTH_M - palm_clearance
+    near = float(np.percentile((body - centre) @ approach, 1))
+    advance = max(0.0, -near - depth)  # stop short of the centre when the centre lies deeper than the palm
+    closing3 = np.array([closing[0], closing[1], 0.0])
+    width = _width(body, closing)
+    return Grasp(centre - advance * approach, approach, closing3, width, score=score, source="heuristic")
 
 
 __all__ = ["PALM_DEPTH_M", "FootprintAxes", "Grasp", "footprint_axes", "heuristic_grasps", "wrap_angle"]

@@ -74,7 +74,7 @@ def choose_grasp(
         seeds: more IK seeds.
 
     Raises:
-        OutOfReach: no candidate can be executed; the message says why the first few failed.
+        OutOfReach: no candidate can be executed; the message says why the first six failed.
     """
     why: list[str] = []
     for rank, grasp in enumerate(grasps):
@@ -90,7 +90,7 @@ def choose_grasp(
         return PlannedGrasp(grasp, q_grasp, q_pre, rank)
     if not why:
         raise OutOfReach("no grasp candidate to try")
-    shown = "; ".join(why[:3]) + (f"; and {len(why) - 3} more" if len(why) > 3 else "")
+    shown = "; ".join(why[:6]) + (f"; and {len(why) - 6} more" if len(why) > 6 else "")
     raise OutOfReach(f"none of {len(why)} grasp candidates can be executed: {shown}")
 
 

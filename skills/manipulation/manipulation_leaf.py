@@ -89,7 +89,7 @@ class ManipulationLeaf(SkillLeaf):
         self.ctx = StepContext(self.robot, self.memory)
         self.queue = StepQueue(steps)
         self.image_id: int | None = None
-        self.docked_at: Pose2D | None = None
+        self.docked_path: list[Pose2D] = []
         self.pending: LeafFailure | None = None
         return self.on_poll()
 
@@ -102,7 +102,7 @@ class ManipulationLeaf(SkillLeaf):
             # Before failing, leave the robot as the tree's recoveries expect it: the arm in its driving pose, the
             # base back where Navigate docked (the last approach left it too close to the furniture to turn).
             self.pending = failure
-            self.queue = StepQueue(self.leave_steps(optional=True))
+            self.queue = StepQueue(self.leave_steps(put_back=self.ctx.held_width is not None))
             self.feedback(f"{failure.message}; backing off")
             return Status.RUNNING
         if done:
@@ -113,24 +113,37 @@ class ManipulationLeaf(SkillLeaf):
         self.feedback(step.label if step is not None else "")
         return Status.RUNNING
 
-    def leave_steps(self, optional: bool = False) -> list[Step]:
+    def leave_steps(self, put_back: bool = False) -> list[Step]:
         """The last steps of a script, and the clean-up after a failure: tuck the arm over the deck, drive the base
         back to where Navigate docked it if the last approach moved it, then stow the arm in its driving pose
-        (which, docked close, would reach over the table's edge) (`optional`: an arm motion that cannot be planned
-        is skipped)."""
+        (which, docked close, would reach over the table's edge).
+
+        None of these fails the leaf when it cannot be planned: the object is where the script put it (in the
+        basket, in the container) or the failure is reported anyway; a tuck that is skipped is made up for by the
+        stow, and a stow that no path reaches is tried through the tucked pose, then from where the base stands
+        after backing off, against the scene seen from there (the scene's boxes are in the base frame: a base
+        that moved makes the old ones wrong).
+
+        Args:
+            put_back: the gripper holds the object (a failure after the grasp): it goes back into the basket,
+                where the tree's next try looks for it.
+        """
         steps: list[Step] = [
-            self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED), optional=optional)
+            self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED), optional=True)
         ]
-        if optional and self.ctx.held_width is not None:
-            # A failure with the object in the gripper (Place's re-grasp, a blocked way to the basket): it goes
-            # back into the basket, where the tree's next try looks for it.
+        if put_back:
             steps.append(self.decide("putting the object back into the basket", self._back_into_basket))
-        if self.docked_at is not None:
-            steps.append(BaseTo("backing off to the docking point", self.docked_at, best_effort=True))
-        steps.append(
-            self.arm_move("stowing the arm", lambda q: self.motion.to_configuration(q, LOOK_AHEAD), optional=optional)
-        )
+        if self.docked_path:
+            steps += [
+                BaseTo("backing off to the docking point", p, best_effort=True) for p in reversed(self.docked_path)
+            ]
+            steps.append(self.decide("looking at the scene from here", self._rescene))
+        steps.append(self.arm_move("stowing the arm", lambda q: self.direct_or_tucked(q, LOOK_AHEAD), optional=True))
         return steps
+
+    def _rescene(self, ctx: StepContext) -> Sequence[Step]:
+        self.refresh_scene()
+        return []
 
     # ------------------------------------------------------------------ frames
     def to_base(self, point_map: Sequence[float]) -> FloatArray:
@@ -183,19 +196,34 @@ class ManipulationLeaf(SkillLeaf):
 
     # ------------------------------------------------------------------ steps both leaves use
     def approach_steps(self, target_map: Sequence[float], what: str) -> list[Step]:
-        """Drive the base closer to a map point until it is within the arm's reach (`reach_distance`), if needed."""
+        """Drive the base closer to a map point, facing it, until it is within the arm's reach (`reach_distance`),
+        if needed (`skills.manipulation.standoff`); the way back is kept for `leave_steps`."""
         cfg = self.manipulation
         pose = self.robot.slam.base_pose()
-        goal, distance = approach_pose(
-            self.memory.grid_maps(), pose, (float(target_map[0]), float(target_map[1])), cfg.reach_distance
+        approach = approach_pose(
+            self.memory.grid_maps(),
+            pose,
+            (float(target_map[0]), float(target_map[1])),
+            cfg.reach_distance,
+            arm_offset=float(self.model.arm_base_in_robot_base[0, 3]),
         )
+        if not approach.poses:
+            return []
+        goal = approach.poses[-1]
         moved = math.hypot(goal.x - pose.x, goal.y - pose.y)
         turned = abs(math.remainder(goal.theta - pose.theta, 2 * math.pi))
         if moved < 0.03 and turned < math.radians(5):
             return []
-        self.ctx.notes.append(f"closing in on {what}: {moved:.2f} m, it is then {distance:.2f} m away")
-        self.docked_at = pose
-        return [BaseTo(f"driving {moved:.2f} m closer to {what}", goal, best_effort=True)]
+        self.ctx.notes.append(
+            f"closing in on {what}: {moved:.2f} m in {len(approach.poses)} legs, it is then {approach.distance:.2f} m"
+            f" away ({approach.arm_distance:.2f} m from the arm)"
+        )
+        # The way back retraces the legs: from a base that backed off to turn, the straight line would not be clear.
+        self.docked_path = [pose, *approach.poses[:-1]]
+        return [
+            BaseTo(f"driving {moved:.2f} m closer to {what}" + (f" (leg {k + 1})" if k else ""), p, best_effort=True)
+            for k, p in enumerate(approach.poses)
+        ]
 
     def look_steps(self, point_base: FloatArray, what: str, distance: float | None = None) -> list[Step]:
         """Move the wrist camera to look down at a base-frame point from `view_distance`, then take an image."""
@@ -206,13 +234,14 @@ class ManipulationLeaf(SkillLeaf):
         towards = point[:2] / max(float(np.linalg.norm(point[:2])), 1e-6)
         q_view = None
         # From above the point, on the robot's side (the view the wrist camera gets over a table's edge); where the
-        # arm cannot take that pose without touching the scene, steeper and nearer or farther ones.
-        for elevation_deg in (cfg.view_elevation, 70.0, 89.0, 40.0):
+        # arm cannot take that pose without touching the scene, steeper and nearer or farther ones; for a point
+        # deep on a high counter, out of reach from above, flatter ones (the camera nearer the counter's height).
+        for elevation_deg in (cfg.view_elevation, 70.0, 89.0, 40.0, 25.0, 12.0):
             elevation = math.radians(elevation_deg)
             offset = np.array(
                 [-towards[0] * math.cos(elevation), -towards[1] * math.cos(elevation), math.sin(elevation)]
             )
-            for scale in (1.0, 0.8, 1.25):
+            for scale in (1.0, 0.8, 1.25, 0.6):
                 try:
                     q_view = self._camera_ik(look_at_pose(point + d * scale * offset, point))
                     break

@@ -70,6 +70,20 @@ def test_the_grasp_is_top_down_first_then_tilted_away_from_the_robot() -> None:
         assert abs(float(np.dot(g.approach, g.closing))) < 1e-9
 
 
+def test_an_object_lying_across_the_line_of_sight_is_also_offered_tilted_along_it() -> None:
+    # A box lying along y, seen from the arm at x = 0.16: Eq. (11) closes along x, so its tilted grasps lean
+    # sideways (along y), which the arm can reach only near its base; the same tilts leaning along the line of
+    # sight (closing across it, along y: the box's long side) follow each of them.
+    points = box_cloud((0.8, 0.0, 0.95), (0.05, 0.08, 0.06), 0.0)
+    grasps = heuristic_grasps(points, origin_xy=(0.16, 0.0))
+    assert [round(g.pitch_deg) for g in grasps] == [90, 60, 60, 45, 45, 30, 30, 0, 0]
+    sideways, radial = grasps[1], grasps[2]
+    assert abs(sideways.closing[0]) == pytest.approx(1.0, abs=0.01) and abs(sideways.approach[0]) < 0.02
+    assert abs(radial.closing[1]) == pytest.approx(1.0, abs=1e-6) and radial.approach[0] > 0.4
+    assert radial.width == pytest.approx(0.08, abs=0.004) and sideways.width == pytest.approx(0.05, abs=0.004)
+    assert [g.score for g in grasps] == sorted((g.score for g in grasps), reverse=True)
+
+
 def test_the_tcp_goes_to_mid_height_but_never_deeper_than_the_palm_allows() -> None:
     small = box_cloud((0.5, 0.0, 0.79), (0.05, 0.05, 0.08), 0.0)
     assert heuristic_grasps(small)[0].position[2] == pytest.approx(0.79, abs=0.004)
