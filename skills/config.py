@@ -108,6 +108,9 @@ class ManipulationConfig:
         trajectory_dt: arm trajectories are sampled at this period (s).
         scene_cell: the cell size of the obstacle boxes built from the memory's points (m).
         scene_radius: the memory's points within this distance of the arm base are the scene the arm avoids (m).
+        scene_padding: for the motions away from the object (to the basket, tucking, stowing, to the pre-place),
+            the scene's boxes are this much wider on every side (m): the memory's map and SLAM's pose are a few
+            centimetres off, and a table edge beside the robot is where a swinging arm meets it.
         two_stage: approach a grasp through the pre-grasp and a straight line (the paper's); False: straight to the
             grasp configuration in joint space (the ablation's single stage).
         reach_distance: Pickup and Place first drive the base straight at the object until it is this far from the
@@ -139,6 +142,7 @@ class ManipulationConfig:
     trajectory_dt: float = 0.01
     scene_cell: float = 0.05
     scene_radius: float = 1.2
+    scene_padding: float = 0.04
     two_stage: bool = True
     reach_distance: float = 0.55
     view_distance: float = 0.45

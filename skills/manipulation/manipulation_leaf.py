@@ -31,7 +31,7 @@ from skills.manipulation.ik import OutOfReach, solve_ik
 from skills.manipulation.joint_planner import NoPath
 from skills.manipulation.object_cloud import ObjectCloud
 from skills.manipulation.perceive import segment_object
-from skills.manipulation.scene_boxes import boxes_from_points, points_map_to_base
+from skills.manipulation.scene_boxes import boxes_from_points, padded_box, points_map_to_base
 from skills.manipulation.standoff import approach_pose
 from skills.manipulation.steps import ArmMove, AwaitImage, BaseTo, Decide, GripperTo, Step, StepContext, StepQueue
 
@@ -129,7 +129,8 @@ class ManipulationLeaf(SkillLeaf):
                 where the tree's next try looks for it.
         """
         steps: list[Step] = [
-            self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED), optional=True)
+            self.decide("looking at the scene around the arm", self.refresh_padded),
+            self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED), optional=True),
         ]
         if put_back:
             steps.append(self.decide("putting the object back into the basket", self._back_into_basket))
@@ -137,13 +138,9 @@ class ManipulationLeaf(SkillLeaf):
             steps += [
                 BaseTo("backing off to the docking point", p, best_effort=True) for p in reversed(self.docked_path)
             ]
-            steps.append(self.decide("looking at the scene from here", self._rescene))
+            steps.append(self.decide("looking at the scene from here", self.refresh_padded))
         steps.append(self.arm_move("stowing the arm", lambda q: self.direct_or_tucked(q, LOOK_AHEAD), optional=True))
         return steps
-
-    def _rescene(self, ctx: StepContext) -> Sequence[Step]:
-        self.refresh_scene()
-        return []
 
     # ------------------------------------------------------------------ frames
     def to_base(self, point_map: Sequence[float]) -> FloatArray:
@@ -176,15 +173,32 @@ class ManipulationLeaf(SkillLeaf):
         origin = self.model.arm_base_in_robot_base[:3, 3]
         return boxes_from_points(pts, cell=cfg.scene_cell, max_range=cfg.scene_radius, origin=origin)
 
-    def refresh_scene(self, keep_out: Sequence[tuple[FloatArray, float, float]] = ()) -> None:
+    def refresh_scene(self, keep_out: Sequence[tuple[FloatArray, float, float]] = (), padding: float = 0.0) -> None:
         """Plan around the scene the memory knows now (`scene_boxes`), less the boxes the arm stands in: the arm
         is there, so that space is free (a voxel of the memory's error, or of the object the arm has just let
-        go of)."""
+        go of).
+
+        Args:
+            keep_out: see `scene_boxes`.
+            padding: widen every box by this on the floor plan (m); a widened box that the arm stands in now is
+                kept at its true size instead, and dropped only if the arm stands in that too.
+        """
         boxes = self.scene_boxes(keep_out)
-        self.motion.set_obstacles(boxes)
+        padded = [padded_box(b, padding) for b in boxes] if padding > 0 else boxes
+        self.motion.set_obstacles(padded)
         touching = set(self.motion.planner.collision.boxes_touching(self.ctx.joints()))
-        if touching:
-            self.motion.set_obstacles([b for k, b in enumerate(boxes) if k not in touching])
+        if not touching:
+            return
+        if padding > 0:
+            padded = [boxes[k] if k in touching else b for k, b in enumerate(padded)]
+            self.motion.set_obstacles(padded)
+            touching = set(self.motion.planner.collision.boxes_touching(self.ctx.joints()))
+        self.motion.set_obstacles([b for k, b in enumerate(padded) if k not in touching])
+
+    def refresh_padded(self, ctx: StepContext) -> Sequence[Step]:
+        """A `Decide` that plans the next motions, away from the object, around the padded scene."""
+        self.refresh_scene(padding=self.manipulation.scene_padding)
+        return []
 
     @staticmethod
     def object_keep_out(cloud: ObjectCloud, margin: float = 0.04) -> tuple[FloatArray, float, float]:

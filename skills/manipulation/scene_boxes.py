@@ -38,6 +38,15 @@ def points_map_to_base(points_map: ArrayLike, T_map_base: ArrayLike) -> np.ndarr
     return (pts - trans) @ rot  # R^T (p - t), row-wise
 
 
+def padded_box(box: Box, padding: float) -> Box:
+    """A box widened by `padding` on every side on the floor plan (its height unchanged: a table top's box stays
+    under the fingertips that reach over it)."""
+    centre, half, yaw = box
+    h = np.asarray(half, dtype=float).copy()
+    h[:2] += padding
+    return (np.asarray(centre, dtype=float), h, yaw)
+
+
 def boxes_from_points(
     points_base: ArrayLike,
     cell: float = 0.05,

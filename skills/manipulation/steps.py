@@ -64,9 +64,10 @@ class Step(Protocol):
         """Stop what `start` began (never raises)."""
 
 
-def _device_failure(error: DriverError) -> LeafFailure:
+def _device_failure(error: DriverError, during: str) -> LeafFailure:
+    """A driver's error as the leaf's failure, naming the step it ended (a contact is ``blocked``)."""
     reason = "blocked" if isinstance(error, CollisionStop) else "device"
-    return LeafFailure(reason, f"{error.device}: {error.reason}")
+    return LeafFailure(reason, f"{error.device}, {during}: {error.reason}")
 
 
 @dataclass
@@ -97,7 +98,7 @@ class ArmMove:
         try:
             ctx.robot.arm.execute(trajectory)
         except DriverError as error:
-            raise _device_failure(error) from None
+            raise _device_failure(error, self.label) from None
         self._deadline = ctx.now() + trajectory.duration + self.slack_s
 
     def poll(self, ctx: StepContext) -> bool:
@@ -108,7 +109,7 @@ class ArmMove:
         status = ctx.robot.arm.status()
         if status.state is MotionState.FAILED:
             if status.error is not None:
-                raise _device_failure(status.error)
+                raise _device_failure(status.error, self.label)
             raise LeafFailure("device", f"the arm failed {self.label}")
         if status.state is MotionState.STOPPED:
             raise LeafFailure("device", f"the arm stopped before it finished {self.label}")
@@ -149,13 +150,13 @@ class GripperTo:
         try:
             ctx.robot.gripper.move_to(self.width)
         except DriverError as error:
-            raise _device_failure(error) from None
+            raise _device_failure(error, self.label) from None
         self._deadline = ctx.now() + self.timeout_s
 
     def poll(self, ctx: StepContext) -> bool:
         status = ctx.robot.gripper.status()
         if status.state is MotionState.FAILED and status.error is not None:
-            raise _device_failure(status.error)
+            raise _device_failure(status.error, self.label)
         if status.done:
             if self.width >= ctx.robot.gripper.range_m[1] - 1e-6:
                 ctx.held_width = None  # opened fully: nothing is held any more
@@ -201,7 +202,7 @@ class CloseOnObject:
         try:
             ctx.robot.gripper.move_to(max(low, self._before - self.step))
         except DriverError as error:
-            raise _device_failure(error) from None
+            raise _device_failure(error, self.label) from None
 
     def poll(self, ctx: StepContext) -> bool:
         gripper = ctx.robot.gripper
@@ -287,7 +288,7 @@ class BaseTo:
         try:
             result = self._motion.step()
         except DriverError as error:
-            raise _device_failure(error) from None
+            raise _device_failure(error, self.label) from None
         if result is MotionResult.BLOCKED:
             if self.best_effort:
                 ctx.notes.append(f"stopped {self.label}: {self._motion.blocked_reason}")

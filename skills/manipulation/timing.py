@@ -91,6 +91,10 @@ def _calculate(start: ArrayLike, goal: ArrayLike, vel: ArrayLike, acc: ArrayLike
     inp.max_velocity = [float(v) for v in np.broadcast_to(vel, dofs)]
     inp.max_acceleration = [float(v) for v in np.broadcast_to(acc, dofs)]
     inp.max_jerk = [float(v) for v in np.broadcast_to(jerk, dofs)]
+    # Phase synchronisation: every joint follows the same normalised profile, so the arm stays on the straight
+    # joint-space segment the planner checked. Ruckig's default (Time) only makes the joints arrive together;
+    # measured here, it left a TUCKED-to-basket segment by 0.11 rad, into a table beside the robot.
+    inp.synchronization = ruckig.Synchronization.Phase
     traj = ruckig.Trajectory(dofs)
     result = ruckig.Ruckig(dofs).calculate(inp, traj)
     if result not in OK_RESULTS:

@@ -128,6 +128,20 @@ def test_a_rest_to_rest_trajectory_respects_every_limit_and_rests_at_the_waypoin
     assert traj.velocities is not None and np.all(traj.velocities[[0, -1]] == 0.0)
 
 
+def test_between_waypoints_the_arm_stays_on_the_straight_segment_the_planner_checked(model: RobotModel) -> None:
+    # Ruckig's default synchronisation only makes the joints arrive together; the planner checked the straight
+    # joint-space segment, so every joint must follow the same normalised profile (phase synchronisation).
+    limits = ArmLimits.from_model(model)
+    tucked = np.array([0.0, -1.31, -1.24, 0.0, 2.55, 0.0])
+    over_basket = np.array([3.0, -0.2, -1.0, 0.0, 1.0, 3.1])  # joints moving by very different amounts
+    motion = RestToRest([tucked, over_basket], limits)
+    line = over_basket - tucked
+    for t in np.linspace(0.0, motion.duration, 101):
+        p = motion.at_time(float(t))[0]
+        s = float(np.dot(p - tucked, line) / np.dot(line, line))
+        assert np.linalg.norm(p - (tucked + s * line)) < 1e-6
+
+
 def test_the_cartesian_descent_stays_on_the_line_and_along_path_within_the_limits(model: RobotModel) -> None:
     q_above = solve_ik(model, top_down(0.38, 0.15, 0.90), [model.home])
     goal = top_down(0.42, 0.15, 0.78)
