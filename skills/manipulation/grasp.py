@@ -32,6 +32,10 @@ PALM_DEPTH_M = 0.067
 """How far the gripper body's face lies behind the TCP along the approach (the robot description: the body box
 ends 0.067 m short of the TCP): deeper into an object than this, the palm touches it."""
 
+PALM_HALF_SIZE_M = (0.038, 0.052)
+"""The palm's half extents across the approach (the body box's 0.076 m along the pads, TCP x, and 0.104 m along the
+closing direction, TCP y): only the part of an object in front of this face can touch it."""
+
 
 @dataclass(frozen=True)
 class FootprintAxes:
@@ -138,7 +142,8 @@ def heuristic_grasps(
     """The heuristic grasp of the segmented points, top-down first, then tilted away from the robot.
 
     The TCP goes to the middle of the footprint, at the object's mid-height, and no deeper into the object along
-    the approach than where the palm would touch it (`PALM_DEPTH_M` less `palm_clearance`).
+    the approach than where the palm would touch it (`PALM_DEPTH_M` less `palm_clearance`, counting the points
+    in front of the palm's face, `PALM_HALF_SIZE_M`).
 
     Args:
         points: (N, 3) object points in the robot base frame (m), N >= 3.
@@ -217,11 +222,25 @@ def _grasp_at(
     p = math.radians(pitch_deg)
     approach = np.array([math.cos(p) * along[0], math.cos(p) * along[1], -math.sin(p)])
     depth = PALM_DEPTH_M - palm_clearance
-    near = float(np.percentile((body - centre) @ approach, 1))
-    advance = max(0.0, -near - depth)  # stop short of the centre when the centre lies deeper than the palm
     closing3 = np.array([closing[0], closing[1], 0.0])
+    rel = body - centre
+    # Only the points in front of the palm's face can meet it: a long object approached along its length, tilted,
+    # passes beside the palm at its ends, and the TCP may go to its centre.
+    pads = np.cross(closing3, approach)
+    in_front = (np.abs(rel @ pads) <= PALM_HALF_SIZE_M[0]) & (np.abs(rel @ closing3) <= PALM_HALF_SIZE_M[1])
+    facing = rel[in_front] if np.count_nonzero(in_front) >= 3 else rel
+    near = float(np.percentile(facing @ approach, 1))
+    advance = max(0.0, -near - depth)  # stop short of the centre when the centre lies deeper than the palm
     width = _width(body, closing)
     return Grasp(centre - advance * approach, approach, closing3, width, score=score, source="heuristic")
 
 
-__all__ = ["PALM_DEPTH_M", "FootprintAxes", "Grasp", "footprint_axes", "heuristic_grasps", "wrap_angle"]
+__all__ = [
+    "PALM_DEPTH_M",
+    "PALM_HALF_SIZE_M",
+    "FootprintAxes",
+    "Grasp",
+    "footprint_axes",
+    "heuristic_grasps",
+    "wrap_angle",
+]

@@ -3,7 +3,7 @@
 Two ways of timing a joint path:
 
 * :func:`rest_to_rest`, for a planner's piecewise-linear path: one ruckig state-to-state calculation per pair of
-  consecutive waypoints, at rest at each. Ruckig's synchronised profile keeps the joints on the straight segment
+  consecutive waypoints, at rest at each. Ruckig's phase synchronisation keeps the joints on the straight segment
   between the two (every joint follows the same normalised profile), and stopping at each corner is what keeps
   the arm on the path the planner checked. (Never ruckig's ``intermediate_positions``: that calls a cloud service.)
 * :func:`along_path`, for a dense path such as the Cartesian line: the joints follow a cubic spline through the

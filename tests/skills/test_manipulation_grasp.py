@@ -64,7 +64,7 @@ def test_the_grasp_is_top_down_first_then_tilted_away_from_the_robot() -> None:
     points = box_cloud((0.7, 0.0, 0.79), (0.06, 0.06, 0.08), 0.0)
     grasps = heuristic_grasps(points, origin_xy=(0.16, 0.0))
     pitches = [round(g.pitch_deg) for g in grasps]
-    assert pitches == [90, 60, 45, 30, 0]
+    assert pitches == [90, 60, 45, 30, 15, 0]
     for g in grasps[1:]:
         assert g.approach[0] > 0  # towards +x, away from the arm at x = 0.16
         assert abs(float(np.dot(g.approach, g.closing))) < 1e-9
@@ -76,7 +76,7 @@ def test_an_object_lying_across_the_line_of_sight_is_also_offered_tilted_along_i
     # sight (closing across it, along y: the box's long side) follow each of them.
     points = box_cloud((0.8, 0.0, 0.95), (0.05, 0.08, 0.06), 0.0)
     grasps = heuristic_grasps(points, origin_xy=(0.16, 0.0))
-    assert [round(g.pitch_deg) for g in grasps] == [90, 60, 60, 45, 45, 30, 30, 0, 0]
+    assert [round(g.pitch_deg) for g in grasps] == [90, 60, 60, 45, 45, 30, 30, 15, 15, 0, 0]
     sideways, radial = grasps[1], grasps[2]
     assert abs(sideways.closing[0]) == pytest.approx(1.0, abs=0.01) and abs(sideways.approach[0]) < 0.02
     assert abs(radial.closing[1]) == pytest.approx(1.0, abs=1e-6) and radial.approach[0] > 0.4
@@ -92,6 +92,18 @@ def test_the_tcp_goes_to_mid_height_but_never_deeper_than_the_palm_allows() -> N
     assert 0.97 - top_down.position[2] <= PALM_DEPTH_M - 0.015 + 0.004
     side = heuristic_grasps(tall, pitches_deg=(0.0,))[0]
     assert side.position[2] == pytest.approx(0.86, abs=0.005)  # a side grasp reaches the middle
+
+
+def test_a_long_object_approached_tilted_along_its_length_is_grasped_at_its_centre() -> None:
+    # A hot dog (16 x 4.5 x 4.5 cm) lying along the line of sight: the 45 deg approach leans along its length.
+    # Its ends pass beside the palm's face (7.6 cm across), so only the part in front of it counts for the palm's
+    # depth: the TCP stops 9 mm short of the centre (the box's upper near edge), not the 2 cm its near end gives.
+    hot_dog = box_cloud((0.75, 0.0, 0.9225), (0.16, 0.045, 0.045), 0.0)
+    tilted = heuristic_grasps(hot_dog, origin_xy=(0.16, 0.0), pitches_deg=(45.0,))[0]
+    assert np.linalg.norm(tilted.position - np.array([0.75, 0.0, 0.9225])) < 0.011
+    # Approached along its axis (a side grasp of an upright bottle is the same case), the end faces the palm.
+    along = heuristic_grasps(box_cloud((0.75, 0.0, 0.9225), (0.16, 0.03, 0.045), 0.0), pitches_deg=(0.0,))[0]
+    assert 0.75 - along.position[0] == pytest.approx(0.08 - (PALM_DEPTH_M - 0.015), abs=0.005)
 
 
 def test_a_known_support_height_gives_the_bottom_that_a_camera_looking_down_does_not_see() -> None:
