@@ -168,8 +168,6 @@ class Pickup(ManipulationLeaf):
 
     # ------------------------------------------------------------------ the basket
     def _basket_steps(self, ctx: StepContext) -> Sequence[Step]:
-        # Away from the object, the arm swings past whatever stands beside the robot: plan with a margin.
-        self.refresh_scene(padding=self.manipulation.scene_padding)
         q_drop = self._drop_configuration(ctx.joints())
         high = self.robot.gripper.range_m[1]
         return [

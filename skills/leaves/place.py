@@ -131,8 +131,7 @@ class Place(ManipulationLeaf):
         return self.motion.line_to(q, T)
 
     def _place_steps(self, ctx: StepContext) -> Sequence[Step]:
-        # From the basket to the container the arm swings past whatever stands beside the robot: plan with a margin.
-        self.refresh_scene([self.container_keep_out], padding=self.manipulation.scene_padding)
+        self.refresh_scene([self.container_keep_out])  # the scene now, the object lifted out of the basket
         pose, q_pre = self._place_poses(ctx.joints())
         T_place = pose.tcp_pose()
         T_back = pose.tcp_pose(0.1)  # back out along the approach: straight up after a top-down placement

@@ -129,8 +129,9 @@ class ManipulationLeaf(SkillLeaf):
                 where the tree's next try looks for it.
         """
         steps: list[Step] = [
-            self.decide("looking at the scene around the arm", self.refresh_padded),
-            self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED), optional=True),
+            self.arm_move(
+                "tucking the arm", self.with_margin(lambda q: self.motion.to_configuration(q, TUCKED)), optional=True
+            )
         ]
         if put_back:
             steps.append(self.decide("putting the object back into the basket", self._back_into_basket))
@@ -138,8 +139,12 @@ class ManipulationLeaf(SkillLeaf):
             steps += [
                 BaseTo("backing off to the docking point", p, best_effort=True) for p in reversed(self.docked_path)
             ]
-            steps.append(self.decide("looking at the scene from here", self.refresh_padded))
-        steps.append(self.arm_move("stowing the arm", lambda q: self.direct_or_tucked(q, LOOK_AHEAD), optional=True))
+            steps.append(self.decide("looking at the scene from here", self._rescene))
+        steps.append(
+            self.arm_move(
+                "stowing the arm", self.with_margin(lambda q: self.direct_or_tucked(q, LOOK_AHEAD)), optional=True
+            )
+        )
         return steps
 
     # ------------------------------------------------------------------ frames
@@ -173,31 +178,52 @@ class ManipulationLeaf(SkillLeaf):
         origin = self.model.arm_base_in_robot_base[:3, 3]
         return boxes_from_points(pts, cell=cfg.scene_cell, max_range=cfg.scene_radius, origin=origin)
 
-    def refresh_scene(self, keep_out: Sequence[tuple[FloatArray, float, float]] = (), padding: float = 0.0) -> None:
+    def refresh_scene(self, keep_out: Sequence[tuple[FloatArray, float, float]] = ()) -> None:
         """Plan around the scene the memory knows now (`scene_boxes`), less the boxes the arm stands in: the arm
         is there, so that space is free (a voxel of the memory's error, or of the object the arm has just let
-        go of).
+        go of). Also keeps the same boxes widened by `scene_padding` for `with_margin` (a widened box that the arm
+        stands in now is kept at its true size there).
 
         Args:
             keep_out: see `scene_boxes`.
-            padding: widen every box by this on the floor plan (m); a widened box that the arm stands in now is
-                kept at its true size instead, and dropped only if the arm stands in that too.
         """
         boxes = self.scene_boxes(keep_out)
-        padded = [padded_box(b, padding) for b in boxes] if padding > 0 else boxes
-        self.motion.set_obstacles(padded)
-        touching = set(self.motion.planner.collision.boxes_touching(self.ctx.joints()))
-        if not touching:
-            return
+        collision = self.motion.planner.collision
+        self.motion.set_obstacles(boxes)
+        touching = set(collision.boxes_touching(self.ctx.joints()))
+        self._plain = [b for k, b in enumerate(boxes) if k not in touching]
+        padding = self.manipulation.scene_padding
+        self._padded = [b if k in touching else padded_box(b, padding) for k, b in enumerate(boxes)]
         if padding > 0:
-            padded = [boxes[k] if k in touching else b for k, b in enumerate(padded)]
-            self.motion.set_obstacles(padded)
-            touching = set(self.motion.planner.collision.boxes_touching(self.ctx.joints()))
-        self.motion.set_obstacles([b for k, b in enumerate(padded) if k not in touching])
+            self.motion.set_obstacles(self._padded)
+            touching = set(collision.boxes_touching(self.ctx.joints()))
+            self._padded = [b for k, b in enumerate(self._padded) if k not in touching]
+        self.motion.set_obstacles(self._plain)
 
-    def refresh_padded(self, ctx: StepContext) -> Sequence[Step]:
-        """A `Decide` that plans the next motions, away from the object, around the padded scene."""
-        self.refresh_scene(padding=self.manipulation.scene_padding)
+    def with_margin(self, plan: Callable[[FloatArray], Any]) -> Callable[[FloatArray], Any]:
+        """A planning function for a motion away from the object (to the basket, tucking, stowing, to the
+        pre-place): planned around the scene widened by `scene_padding` (the memory's map and SLAM's pose are a
+        few centimetres off, and a table edge beside the robot is where a swinging arm meets it), and where that
+        finds no way, around the scene as the memory has it."""
+
+        def planned(q: FloatArray) -> Any:
+            padded = getattr(self, "_padded", None)
+            if padded is None or self.manipulation.scene_padding <= 0:
+                return plan(q)
+            plain = list(self.motion.obstacles)
+            self.motion.set_obstacles(padded)
+            try:
+                return plan(q)
+            except (OutOfReach, NoPath) as exc:
+                self.ctx.notes.append(f"no way with the scene's margin ({exc}); planning without it")
+            finally:
+                self.motion.set_obstacles(plain)
+            return plan(q)
+
+        return planned
+
+    def _rescene(self, ctx: StepContext) -> Sequence[Step]:
+        self.refresh_scene()
         return []
 
     @staticmethod
@@ -357,8 +383,10 @@ class ManipulationLeaf(SkillLeaf):
         the table to the basket then stays over the base, where the memory may not have seen the furniture
         beside the robot that an arm swung out wide would meet."""
         return [
-            self.arm_move("tucking the arm", lambda q: self.motion.to_configuration(q, TUCKED), watch=watch),
-            self.arm_move(label, lambda q: self.motion.to_configuration(q, goal), watch=watch),
+            self.arm_move(
+                "tucking the arm", self.with_margin(lambda q: self.motion.to_configuration(q, TUCKED)), watch=watch
+            ),
+            self.arm_move(label, self.with_margin(lambda q: self.motion.to_configuration(q, goal)), watch=watch),
         ]
 
     def decide(self, label: str, fn: Callable[[StepContext], Sequence[Step]]) -> Decide:
