@@ -20,7 +20,7 @@ from skills.manipulation.cartesian import distance_to_segment, straight_line
 from skills.manipulation.collision import ArmCollision
 from skills.manipulation.ik import OutOfReach, solve_ik
 from skills.manipulation.joint_planner import JointPlanner, NoPath
-from skills.manipulation.scene_boxes import FLOOR_BOX, boxes_from_points, points_map_to_base
+from skills.manipulation.scene_boxes import FLOOR_BOX, boxes_from_points, padded_box, points_map_to_base
 from skills.manipulation.timing import ArmLimits, PathMotion, RestToRest, rest_to_rest, sample_times
 
 SCENE = [FLOOR_BOX, TABLE, OBJECT]
@@ -163,6 +163,21 @@ def test_a_line_through_the_table_fails_as_out_of_reach(model: RobotModel) -> No
     q_above = solve_ik(model, top_down(0.45, 0.15, 0.85), [model.home])
     with pytest.raises(OutOfReach, match=r"straight line .* collides"):
         straight_line(model, q_above, top_down(0.45, 0.15, 0.65), obstacles=[FLOOR_BOX, TABLE])
+
+
+def test_the_scene_margin_widens_a_table_on_the_floor_plan_only_and_catches_a_finger_beside_its_edge(
+    model: RobotModel,
+) -> None:
+    # The memory put a table's edge 4 cm farther from the robot than it is; the margin widens the box on the
+    # floor plan only, so the table still ends at its top under the fingers.
+    table = ((0.05, 0.66, 0.73), (0.35, 0.35, 0.02), 0.0)  # its edge at y = 0.31 m; truly at 0.27 m
+    padded = padded_box(table, 0.04)
+    assert np.allclose(padded[1], [0.39, 0.39, 0.02]) and np.allclose(padded[0], table[0])
+    free_of_memory = ArmCollision(model, [table])
+    with_margin = ArmCollision(model, [padded])
+    # On the way from the tucked pose to the basket (S4's side table), the right finger passes 3 cm beside that edge.
+    q = np.array([2.68, -0.52, -1.18, -0.19, 1.42, 3.07])
+    assert not free_of_memory.collides(q) and with_margin.collides(q)
 
 
 def test_scene_boxes_drop_the_keep_out_sphere_and_merge_columns() -> None:
