@@ -192,13 +192,15 @@ def heuristic_grasps(
     closings = [closing]
     if abs(float(np.dot(closing, sight))) > math.sin(math.radians(20.0)):
         closings.append(across_sight)
+    widths = [_width(body, c) for c in closings]
     grasps = []
     for rank, pitch in enumerate(pitches_deg):
         for k, c in enumerate(closings if pitch < 90.0 - 1e-6 else closings[:1]):
             along = np.array([c[1], -c[0]])
             if float(np.dot(along, sight)) < 0:
                 along = -along  # tilt away from the robot, never towards it
-            grasps.append(_grasp_at(body, centre, c, along, pitch, 1.0 - 0.01 * (2 * rank + k), palm_clearance))
+            score = 1.0 - 0.01 * (2 * rank + k)
+            grasps.append(_grasp_at(body, centre, c, widths[k], along, pitch, score, palm_clearance))
     return grasps
 
 
@@ -212,13 +214,14 @@ def _grasp_at(
     body: FloatArray,
     centre: FloatArray,
     closing: FloatArray,
+    width: float,
     along: FloatArray,
     pitch_deg: float,
     score: float,
     palm_clearance: float,
 ) -> Grasp:
-    """The grasp at `centre` closing along `closing` (floor plan), its approach `pitch_deg` below the horizon
-    leaning along `along`, the TCP no deeper into the object than where the palm would touch it."""
+    """The grasp at `centre` closing along `closing` (floor plan) on `width`, its approach `pitch_deg` below the
+    horizon leaning along `along`, the TCP no deeper into the object than where the palm would touch it."""
     p = math.radians(pitch_deg)
     approach = np.array([math.cos(p) * along[0], math.cos(p) * along[1], -math.sin(p)])
     depth = PALM_DEPTH_M - palm_clearance
@@ -231,7 +234,6 @@ def _grasp_at(
     facing = rel[in_front] if np.count_nonzero(in_front) >= 3 else rel
     near = float(np.percentile(facing @ approach, 1))
     advance = max(0.0, -near - depth)  # stop short of the centre when the centre lies deeper than the palm
-    width = _width(body, closing)
     return Grasp(centre - advance * approach, approach, closing3, width, score=score, source="heuristic")
 
 

@@ -75,6 +75,10 @@ class ManipulationLeaf(SkillLeaf):
     def on_setup(self) -> None:
         self.model = robot_model()
         self.motion = ArmMotion(self.model, config=self.section("manipulation"))
+        #: The same planner around the scene widened by `scene_padding` (`with_margin` plans with it): a second
+        #: collision model, so that switching between the two costs nothing (rebuilding one takes about 90 ms
+        #: with 400 boxes).
+        self.margin_motion = ArmMotion(self.model, config=self.section("manipulation"))
 
     def on_success(self) -> None:
         self.stats["succeeded"] += 1
@@ -90,6 +94,7 @@ class ManipulationLeaf(SkillLeaf):
         self.queue = StepQueue(steps)
         self.image_id: int | None = None
         self.docked_path: list[Pose2D] = []
+        self.has_margin = False  # `margin_motion` holds this run's scene (set by `refresh_scene`)
         self.pending: LeafFailure | None = None
         return self.on_poll()
 
@@ -181,43 +186,53 @@ class ManipulationLeaf(SkillLeaf):
     def refresh_scene(self, keep_out: Sequence[tuple[FloatArray, float, float]] = ()) -> None:
         """Plan around the scene the memory knows now (`scene_boxes`), less the boxes the arm stands in: the arm
         is there, so that space is free (a voxel of the memory's error, or of the object the arm has just let
-        go of). Also keeps the same boxes widened by `scene_padding` for `with_margin` (a widened box that the arm
-        stands in now is kept at its true size there).
+        go of). `margin_motion` gets the same boxes widened by `scene_padding`, for `with_margin`; a widened box
+        that the arm stands in now is kept at its true size there.
 
         Args:
             keep_out: see `scene_boxes`.
         """
-        boxes = self.scene_boxes(keep_out)
-        collision = self.motion.planner.collision
-        self.motion.set_obstacles(boxes)
-        touching = set(collision.boxes_touching(self.ctx.joints()))
-        self._plain = [b for k, b in enumerate(boxes) if k not in touching]
+        q = self.ctx.joints()
+        plain = self._set_clear_of_arm(self.motion, self.scene_boxes(keep_out), q)
         padding = self.manipulation.scene_padding
-        self._padded = [b if k in touching else padded_box(b, padding) for k, b in enumerate(boxes)]
-        if padding > 0:
-            self.motion.set_obstacles(self._padded)
-            touching = set(collision.boxes_touching(self.ctx.joints()))
-            self._padded = [b for k, b in enumerate(self._padded) if k not in touching]
-        self.motion.set_obstacles(self._plain)
+        self.has_margin = padding > 0
+        if self.has_margin:
+            self._set_clear_of_arm(self.margin_motion, [padded_box(b, padding) for b in plain], q, plain)
+
+    @staticmethod
+    def _set_clear_of_arm(
+        motion: ArmMotion, boxes: list[Box], q: FloatArray, instead: list[Box] | None = None
+    ) -> list[Box]:
+        """Give `motion` the boxes, each one the arm at `q` overlaps dropped (or replaced by `instead`'s box of the
+        same index); the boxes it got."""
+        motion.set_obstacles(boxes)
+        touching = set(motion.planner.collision.boxes_touching(q))
+        if touching:
+            if instead is None:
+                boxes = [b for k, b in enumerate(boxes) if k not in touching]
+            else:
+                boxes = [instead[k] if k in touching else b for k, b in enumerate(boxes)]
+            motion.set_obstacles(boxes)
+        return boxes
 
     def with_margin(self, plan: Callable[[FloatArray], Any]) -> Callable[[FloatArray], Any]:
         """A planning function for a motion away from the object (to the basket, tucking, stowing, to the
         pre-place): planned around the scene widened by `scene_padding` (the memory's map and SLAM's pose are a
         few centimetres off, and a table edge beside the robot is where a swinging arm meets it), and where that
-        finds no way, around the scene as the memory has it."""
+        finds no way, around the scene as the memory has it. `plan` plans with `self.motion`, which is
+        `margin_motion` while it runs with the margin."""
 
         def planned(q: FloatArray) -> Any:
-            padded = getattr(self, "_padded", None)
-            if padded is None or self.manipulation.scene_padding <= 0:
+            if not self.has_margin:
                 return plan(q)
-            plain = list(self.motion.obstacles)
-            self.motion.set_obstacles(padded)
+            plain = self.motion
+            self.motion = self.margin_motion
             try:
                 return plan(q)
             except (OutOfReach, NoPath) as exc:
                 self.ctx.notes.append(f"no way with the scene's margin ({exc}); planning without it")
             finally:
-                self.motion.set_obstacles(plain)
+                self.motion = plain
             return plan(q)
 
         return planned
