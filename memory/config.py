@@ -13,6 +13,8 @@ from typing import Any, Literal
 
 PresetName = Literal["dream", "dynamem"]
 PRESETS: tuple[str, ...] = ("dream", "dynamem")
+PRESET_POLICY_FIELDS = ("rmp", "prune", "retain_all_features", "retain_all_images", "retain_old_depth")
+"""The fields a preset decides: the memory's policy, not its geometry."""
 
 
 class MemoryConfigError(ValueError):
@@ -145,6 +147,19 @@ class MemoryConfig:
             raise MemoryConfigError(
                 f"invalid MemoryConfig override: {exc}; expected field names of MemoryConfig"
             ) from exc
+
+    def with_preset(self, name: str) -> MemoryConfig:
+        """This configuration with a preset's memory policy (RMP, pruning, what is retained); every other field,
+        such as the voxel size or the depth range from a configuration file, stays.
+
+        Args:
+            name: "dream" or "dynamem" (see `preset`).
+
+        Raises:
+            MemoryConfigError: for an unknown preset name.
+        """
+        policy = MemoryConfig.preset(name)
+        return dataclasses.replace(self, **{f: getattr(policy, f) for f in PRESET_POLICY_FIELDS})
 
     def to_dict(self) -> dict[str, Any]:
         """The configuration as plain JSON-able values."""

@@ -146,6 +146,18 @@ class SimSession:
         Image.fromarray(picture).save(path)
         return True
 
+    def relocations(self) -> list[dict[str, Any]]:
+        """What the simulated human moved, when, from where to where (for the run's summary, never for a skill)."""
+        return [
+            {
+                "time_s": round(r.time, 1),
+                "object": r.name,
+                "description": f"{r.name} from {r.from_support} to {r.to_support} "
+                f"({r.from_xyz[0]:.2f}, {r.from_xyz[1]:.2f}) -> ({r.to_xyz[0]:.2f}, {r.to_xyz[1]:.2f})",
+            }
+            for r in self.sim.human.relocations
+        ]
+
     def summary(self) -> dict[str, Any]:
         """What the run's result records about the world and the memory."""
         return {
@@ -154,4 +166,5 @@ class SimSession:
             "frames_integrated": self.perception.integrated,
             "voxels": len(self.memory),
             "memory_mb": round(self.memory.footprint_bytes() / 1e6, 1),
+            "relocations": self.relocations(),
         }

@@ -9,7 +9,9 @@
       Revisit watch every new frame for the query and end as soon as one shows it.
     - ApproachTarget: navigate to a docking point; when the target is not where memory said (a human moved
       it), Reacquire it nearby, or explore again, then navigate again.
-    - a failed Pickup or Place is followed by Reacquire and a new approach.
+    - a failed Pickup or Place (or an approach that gave up) is followed by Reacquire, or by a new search when
+      the target is not near its cached place any more, and a new approach. A recovery that fails ends the
+      RecoveryNode (Nav2's semantics), so each recovery here is itself a Fallback down to the search.
 -->
 <root BTCPP_format="4" main_tree_to_execute="PickAndPlace">
 
@@ -28,7 +30,10 @@
           <SubTree ID="ApproachTarget" name="navigate_to_object" query="{object}" target="{object_target}"/>
           <Pickup name="pickup" query="{object}" target="{object_target}"/>
         </Sequence>
-        <Reacquire name="reacquire_object" query="{object}" target="{object_target}"/>
+        <Fallback name="find_object_again">
+          <Reacquire name="reacquire_object" query="{object}" target="{object_target}"/>
+          <SubTree ID="AcquireTarget" name="search_object_again" query="{object}" target="{object_target}"/>
+        </Fallback>
       </RecoveryNode>
     </Sequence>
   </BehaviorTree>
@@ -41,7 +46,10 @@
           <SubTree ID="ApproachTarget" name="navigate_to_container" query="{container}" target="{container_target}"/>
           <Place name="place" query="{container}" target="{container_target}" object="{object}"/>
         </Sequence>
-        <Reacquire name="reacquire_container" query="{container}" target="{container_target}"/>
+        <Fallback name="find_container_again">
+          <Reacquire name="reacquire_container" query="{container}" target="{container_target}"/>
+          <SubTree ID="AcquireTarget" name="search_container_again" query="{container}" target="{container_target}"/>
+        </Fallback>
       </RecoveryNode>
     </Sequence>
   </BehaviorTree>

@@ -41,10 +41,18 @@ trees:
                   name: pickup
                   query: '{object}'
                   target: '{object_target}'
-          - Reacquire:
-              name: reacquire_object
-              query: '{object}'
-              target: '{object_target}'
+          - Fallback:
+              name: find_object_again
+              children:
+              - Reacquire:
+                  name: reacquire_object
+                  query: '{object}'
+                  target: '{object_target}'
+              - SubTree:
+                  ID: AcquireTarget
+                  name: search_object_again
+                  query: '{object}'
+                  target: '{object_target}'
   Deliver:
     Sequence:
       name: deliver_sequence
@@ -71,10 +79,18 @@ trees:
                   query: '{container}'
                   target: '{container_target}'
                   object: '{object}'
-          - Reacquire:
-              name: reacquire_container
-              query: '{container}'
-              target: '{container_target}'
+          - Fallback:
+              name: find_container_again
+              children:
+              - Reacquire:
+                  name: reacquire_container
+                  query: '{container}'
+                  target: '{container_target}'
+              - SubTree:
+                  ID: AcquireTarget
+                  name: search_container_again
+                  query: '{container}'
+                  target: '{container_target}'
   AcquireTarget:
     Fallback:
       name: acquire

@@ -21,10 +21,10 @@ from typing import Any
 
 from dream_bt import __version__
 from dream_bt.app.common import CommandError, load_tree, registry_for
-from dream_bt.app.paths import default_tree_path
 from dream_bt.errors import MissingImplementationError, TreeFileError, TreeRuntimeError, TreeValidationError
 from dream_bt.exit_status import ExitStatus
 from dream_bt.userfile import UserFileError
+from memory.config import PRESETS
 
 
 # ----------------------------------------------------------------------------------------------- validate
@@ -333,7 +333,9 @@ def _tree_options(p: argparse.ArgumentParser) -> None:
 def _add_run_parser(sub: _Subparsers) -> None:
     p = sub.add_parser("run", help="run a task from an instruction (the main job)")
     p.add_argument("instruction", help='what to do, e.g. "put the orange into the green bowl"')
-    p.add_argument("--tree", type=Path, default=default_tree_path(), help="the task tree (default: %(default)s)")
+    p.add_argument(
+        "--tree", type=Path, help="the task tree (default: the task's own in trees/, e.g. pick_and_place.xml)"
+    )
     p.add_argument("--tree-id", help="the tree to run (default: the file's main tree)")
     p.add_argument(
         "--backend",
@@ -343,10 +345,26 @@ def _add_run_parser(sub: _Subparsers) -> None:
     )
     p.add_argument("--scene", default="S1", help="the simulator's scene (default: %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="the simulator's seed")
+    p.add_argument(
+        "--relocations",
+        type=int,
+        default=1,
+        metavar="N",
+        help="times the simulated human moves the task's object after the robot first saw it (default: 1)",
+    )
+    p.add_argument(
+        "--preset",
+        choices=PRESETS,
+        default="dream",
+        help="the memory's policy: dream (RMP, bounded history) or dynamem (keeps everything) (default: dream)",
+    )
+    p.add_argument("--json", type=Path, metavar="OUT", help="also write the run's summary (JSON) here")
     p.add_argument("--rate", type=float, help="ticks per second of robot time (default: the configuration's, 10)")
     p.add_argument("--max-time", type=float, help="robot seconds before giving up (default: the configuration's)")
     p.add_argument("--config", type=Path, metavar="FILE", help="a configuration file (see dream-bt config)")
-    p.add_argument("--run-dir", type=Path, help="where the logs go (default: runs/<time>-<object>)")
+    p.add_argument(
+        "--log-dir", "--run-dir", dest="run_dir", type=Path, help="where the logs go (default: runs/<time>-<object>)"
+    )
     p.add_argument("--mock", type=Path, metavar="RULES", help="replace nodes by scripted leaves (no robot needed)")
     p.add_argument("--quiet", action="store_true", help="no live view")
     p.add_argument("--realtime", action="store_true", help="pace simulated time to the wall clock")

@@ -20,6 +20,8 @@ from typing import Any
 from dream_bt.app.common import CommandError, load_tree, registry_for
 from dream_bt.app.config import DreamConfig, load_config
 from dream_bt.app.instruction import InstructionError, Task, parse_instruction
+from dream_bt.app.paths import trees_dir
+from dream_bt.app.summary import print_summary, summarize
 from dream_bt.blackboard import ScopeEnvironment
 from dream_bt.builder import BuiltTree, build_tree
 from dream_bt.errors import MissingImplementationError
@@ -53,7 +55,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     environment = ScopeEnvironment(tree.scope)
     for key, value in settings.task.blackboard().items():
         environment.set(key, value)
-    session = start_session(args, settings.config, tree, run_dir)
+    session = start_session(args, settings.task, settings.config, tree, run_dir)
     if isinstance(session, RunResult):  # a leaf's setup failed: the robot is stopped and result.json says why
         print_result(session)
         return session.exit_code
@@ -70,16 +72,37 @@ def cmd_run(args: argparse.Namespace) -> int:
         extras={"simulator": session.summary} if session is not None else None,
     )
     task = settings.task
-    print(
-        f"dream-bt: {task.pick!r} -> {task.place!r}; tree {tree.tree_id} from {args.tree}; logs in {run_dir}",
-        file=sys.stderr,
-    )
+    print(f"dream-bt: {task.describe()}; tree {tree.tree_id} from {args.tree}; logs in {run_dir}", file=sys.stderr)
     result = runner.run()
     if session is not None:
         _save_map(session, run_dir / "map.png")
     print_result(result)
+    _report(args, result, tree, run_dir, session)
     tree.dispose()
     return result.exit_code
+
+
+def _report(args: argparse.Namespace, result: RunResult, tree: BuiltTree, run_dir: Path, session: Any) -> None:
+    """The stage summary: printed, kept as ``summary.json`` in the run folder, and written to ``--json``."""
+    relocations = session.relocations() if session is not None else []
+    stats: dict[str, dict[str, int]] = {}
+    for node in tree.nodes:  # the leaves' counters (Navigate's replans), by node path
+        counters = getattr(node, "stats", None)
+        if isinstance(counters, dict):
+            stats[node.bt.path] = counters
+    try:
+        summary = summarize(run_dir, relocations, stats)
+    except (OSError, ValueError) as exc:  # no event log: the result says what happened
+        print(f"warning: no summary: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return
+    if not args.quiet or args.json is None:
+        print_summary(summary, sys.stderr)
+    record = {"result": result.to_dict(), **summary.to_dict()}
+    text = json.dumps(record, indent=2, default=str) + "\n"
+    (run_dir / "summary.json").write_text(text, encoding="utf-8")
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(text, encoding="utf-8")
 
 
 def read_settings(args: argparse.Namespace) -> RunSettings:
@@ -93,6 +116,10 @@ def read_settings(args: argparse.Namespace) -> RunSettings:
         task = parse_instruction(args.instruction)
     except InstructionError as exc:
         raise CommandError(f"dream-bt run: {exc}") from None
+    if args.tree is None:  # the task's own tree; --tree runs any other with the same blackboard entries
+        args.tree = trees_dir() / task.form.tree_file
+    if args.relocations < 0:
+        raise CommandError(f"dream-bt run: --relocations must be 0 or more, not {args.relocations}")
     config = load_config(args.config)
     rate = args.rate if args.rate is not None else config.runner.rate_hz
     max_time = args.max_time if args.max_time is not None else config.runner.max_time_s
@@ -147,6 +174,7 @@ def prepare_run_folder(args: argparse.Namespace, task: Task, library: TreeLibrar
         "pick": task.pick,
         "place": task.place,
         "relation": task.relation,
+        "kind": task.kind,
         "tree": str(args.tree),
         "backend": args.backend,
     }
@@ -155,7 +183,7 @@ def prepare_run_folder(args: argparse.Namespace, task: Task, library: TreeLibrar
     return run_dir
 
 
-def start_session(args: argparse.Namespace, config: DreamConfig, tree: BuiltTree, run_dir: Path) -> Any:
+def start_session(args: argparse.Namespace, task: Task, config: DreamConfig, tree: BuiltTree, run_dir: Path) -> Any:
     """The backend's session (the simulator for ``--backend sim``), its resources handed to the leaves.
 
     Returns:
@@ -168,10 +196,18 @@ def start_session(args: argparse.Namespace, config: DreamConfig, tree: BuiltTree
     """
     if args.backend != "sim":
         return None
-    from skills.session import SimSession  # the simulator and the models load only when a run needs them
+    # The simulator and the models load only when a run needs them.
+    from drivers.sim.human import relocating
+    from drivers.sim.scene import load_scene
+    from skills.session import SimSession
 
     try:
-        session = SimSession.start(args.scene, args.seed, config.memory, config.localizer, config)
+        scene = load_scene(args.scene)
+        human, note = relocating(scene, task.pick, args.relocations)
+        if note:
+            print(f"warning: {note}", file=sys.stderr)
+        memory = config.memory.with_preset(args.preset)
+        session = SimSession.start(scene, args.seed, memory, config.localizer, config, human=human)
     except ValueError as exc:  # a malformed scene file (path:line: ...), a start pose in furniture
         tree.dispose()
         raise CommandError(str(exc)) from None

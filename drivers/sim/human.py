@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from drivers.sim.geometry import pose_xyz_yaw
 from drivers.sim.landing import ROBOT_BASKET
-from drivers.sim.scene import HumanSpec
+from drivers.sim.scene import HumanSpec, Scene
 from drivers.sim.world import World
 
 SEEN_RANGE_M = 3.5
@@ -149,3 +149,29 @@ class Human:
             self.relocations.append(move)
             return move
         return None
+
+
+def relocating(scene: Scene, target: str, count: int) -> tuple[HumanSpec, str]:
+    """The scene's human, set to move `target` `count` times after the robot first sees it (0: never).
+
+    The scene's delay and surfaces stay; only the object and the count change, so that ``dream-bt run "put the
+    apple ..."`` on S1 sees the apple moved, not the scene file's orange.
+
+    Args:
+        scene: the scene whose human block is the starting point.
+        target: the object the task is about (an object's name in the scene).
+        count: how many relocations.
+
+    Returns:
+        The human, and a note for the user when the target is not an object of the scene (then nothing moves).
+    """
+    if count <= 0:
+        return replace(scene.human, mode="never"), ""
+    names = [o.name for o in scene.objects]
+    if target not in names:
+        note = (
+            f"{scene.name} has no object called {target!r} for the human to move (objects: {', '.join(names)}); "
+            "no relocation in this run"
+        )
+        return replace(scene.human, mode="never"), note
+    return replace(scene.human, target=target, mode="after_seen", count=count), ""

@@ -13,6 +13,7 @@ import pytest
 from py_trees.common import Status
 
 from dream_bt.app.config import DreamConfig
+from dream_bt.app.instruction import Task
 from dream_bt.app.run import start_session
 from dream_bt.builder import build_tree
 from dream_bt.exit_status import ExitStatus
@@ -40,7 +41,7 @@ class FakeSession:
     stops: list[str] = []
 
     @classmethod
-    def start(cls, *args: Any) -> FakeSession:
+    def start(cls, *args: Any, **kwargs: Any) -> FakeSession:
         return cls()
 
     def resources(self) -> dict[str, Any]:
@@ -58,9 +59,9 @@ def test_a_leaf_setup_that_raises_leaves_the_session_stopped_and_says_why(
     registry.register(NeedsACamera, origin="test")
     library = library_from_source('<root BTCPP_format="4"><BehaviorTree ID="T"><NeedsACamera/></BehaviorTree></root>')
     tree = build_tree(library, registry)
-    args = argparse.Namespace(backend="sim", scene="S1", seed=0)
+    args = argparse.Namespace(backend="sim", scene="S1", seed=0, relocations=1, preset="dream")
     FakeSession.stops = []
-    result = start_session(args, DreamConfig(), tree, tmp_path)
+    result = start_session(args, Task("orange", "green bowl"), DreamConfig(), tree, tmp_path)
     assert isinstance(result, RunResult)
     assert FakeSession.stops == [result.reason]
     assert "no wrist camera" in result.reason
@@ -72,4 +73,5 @@ def test_a_leaf_setup_that_raises_leaves_the_session_stopped_and_says_why(
 def test_without_a_robot_there_is_no_session() -> None:
     library = library_from_source('<root BTCPP_format="4"><BehaviorTree ID="T"><AlwaysSuccess/></BehaviorTree></root>')
     tree = build_tree(library, default_registry())
-    assert start_session(argparse.Namespace(backend="none"), DreamConfig(), tree, Path("unused")) is None
+    args = argparse.Namespace(backend="none")
+    assert start_session(args, Task("orange", "green bowl"), DreamConfig(), tree, Path("unused")) is None

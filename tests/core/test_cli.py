@@ -169,7 +169,9 @@ def test_a_script_error_gives_the_same_status_under_tick_and_run(tmp_path: Path)
 def test_run_rejects_an_instruction_it_cannot_parse() -> None:
     result = run_cli("run", "sing a song")
     assert result.returncode == 2
-    assert "not a pick-and-place instruction" in result.stderr
+    assert "is not an instruction dream-bt understands" in result.stderr
+    assert '"pick up the hot dog"' in result.stderr and '"find the tennis ball"' in result.stderr
+    assert "Traceback" not in result.stderr
 
 
 def test_run_with_scripted_skills_writes_the_run_folder(repo_root: Path, tmp_path: Path) -> None:
@@ -185,6 +187,36 @@ def test_run_with_scripted_skills_writes_the_run_folder(repo_root: Path, tmp_pat
     assert json.loads(events[0])["event"] == "tree"
     # Not a terminal: the live view prints plain lines.
     assert "IDLE -> RUNNING" in result.stdout
+    # The summary: the paper's four stages in order, each with its attempts and result.
+    summary = json.loads((run_dir / "summary.json").read_text())
+    stages = [(s["label"], s["attempts"], s["success"]) for s in summary["stages"]]
+    assert stages == [
+        ("Navigate (navigate_to_object)", 1, True),
+        ("Pickup (approach_and_pick)", 1, True),
+        ("Navigate (navigate_to_container)", 1, True),
+        ("Place (approach_and_place)", 1, True),
+    ]
+    assert summary["result"]["status"] == "SUCCESS"
+    printed = [line.split() for line in result.stderr.splitlines() if line.startswith("Pickup (approach_and_pick)")]
+    assert printed and printed[0][2:4] == ["success", "1"], result.stderr
+
+
+def test_run_picks_the_tree_of_the_task_the_instruction_names(tmp_path: Path) -> None:
+    rules = write_skill_rules(tmp_path / "rules.yaml")
+    for instruction, tree, first_stage in (
+        ("find the tennis ball", "find.xml", None),
+        ("go to the blue mug", "go_to.xml", "Navigate (navigate_to_object)"),
+        ("pick up the hot dog", "pick_up.xml", "Navigate (navigate_to_object)"),
+    ):
+        run_dir, out = tmp_path / tree, tmp_path / f"{tree}.json"
+        result = run_cli("run", instruction, "--mock", str(rules), "--backend", "none", "--quiet",
+                         "--run-dir", str(run_dir), "--json", str(out))  # fmt: skip
+        assert result.returncode == 0, result.stderr
+        task = json.loads((run_dir / "task.json").read_text())
+        assert Path(task["tree"]).name == tree
+        summary = json.loads(out.read_text())
+        assert summary["result"]["status"] == "SUCCESS"
+        assert [s["label"] for s in summary["stages"]][:1] == ([first_stage] if first_stage else [])
 
 
 def test_room_commands_are_listed() -> None:

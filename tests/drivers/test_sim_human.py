@@ -92,3 +92,16 @@ def test_does_not_take_the_object_out_of_the_gripper() -> None:
     sim.world.objects["orange"].held = True  # as if grasped
     sim.step(2.0)
     assert sim.ground_truth.relocations() == []
+
+
+def test_a_run_relocates_the_object_of_its_task_not_the_scene_files() -> None:
+    from drivers.sim.human import relocating
+    from drivers.sim.scene import load_scene
+
+    scene = load_scene("S1")
+    assert scene.human.target == "orange"
+    human, note = relocating(scene, "apple", 2)
+    assert (human.target, human.mode, human.count, human.delay_s, note) == ("apple", "after_seen", 2, 3.0, "")
+    assert relocating(scene, "apple", 0)[0].mode == "never"
+    unknown, note = relocating(scene, "unicorn", 1)
+    assert unknown.mode == "never" and "no object called 'unicorn'" in note

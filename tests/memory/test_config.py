@@ -48,3 +48,10 @@ def test_the_configuration_imports_without_torch() -> None:
 
     code = "import sys, memory.config; assert 'torch' not in sys.modules, 'memory.config loaded torch'"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_a_preset_sets_the_memory_policy_and_keeps_the_geometry_a_file_chose() -> None:
+    mine = MemoryConfig(voxel_size=0.08)
+    dyn = mine.with_preset("dynamem")
+    assert (dyn.voxel_size, dyn.rmp, dyn.prune, dyn.retain_all_images) == (0.08, False, False, True)
+    assert dyn.with_preset("dream") == mine
