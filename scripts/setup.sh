@@ -4,12 +4,12 @@
 # is skipped when it is already done.
 #
 #   scripts/setup.sh         the main job's needs
-#   scripts/setup.sh --dev   the same, plus the test and lint tools
+#   scripts/setup.sh --dev   the same, plus the test and lint tools and Ray (the tests use a local Ray)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 extras=""
-[ "${1:-}" = "--dev" ] && extras="[dev]"
+[ "${1:-}" = "--dev" ] && extras="[dev,ray]"
 
 # open3d needs libusb, libgomp and libGL even without a screen; graphviz's `dot` renders SVG/PNG.
 apt_packages="libusb-1.0-0 libgomp1 libgl1 graphviz"

@@ -184,6 +184,26 @@ class NewFrameLooks:
         return look_for(self.memory, self.localizer, query, cached, since=since, count=count)
 
 
+ELSEWHERE_SHARE = 2 / 3
+"""The share of the verified sightings since a reset that must agree for `SightingVote.seen_elsewhere`."""
+
+
+def _largest_group(found: list[Target], spread: float, least: int) -> Target | None:
+    """The newest sighting moved to the mean of the largest group of sightings within `spread` of one of them
+    (among equals, the group of the newest), or None when no group has `least` members."""
+    if len(found) < least:
+        return None
+    xy = np.array([t.position[:2] for t in found])
+    near = np.linalg.norm(xy[:, None, :] - xy[None, :, :], axis=2) <= spread
+    sizes = near.sum(axis=1)
+    best = int(np.flatnonzero(sizes == sizes.max())[-1])
+    if sizes[best] < least:
+        return None
+    close = [found[k] for k in np.flatnonzero(near[best])]
+    mean = np.mean(np.array([t.position for t in close]), axis=0)
+    return close[-1].moved_to(mean)
+
+
 @dataclass
 class SightingVote:
     """A vote over the last frames about a cached target: confirmed, gone, or not decided yet.
@@ -201,38 +221,52 @@ class SightingVote:
         spread: metres within which verified positions count as one object: less than the 0.15 m between two
             look-alikes side by side (the peppers on a counter), so that false accepts of each do not add up to one
             confirmed target; near the target its sightings agree within a few centimetres.
+        elsewhere: verified sightings since the last reset that must agree for `seen_elsewhere`.
+        history_size: how many verified sightings `seen_elsewhere` looks back on.
     """
 
     window: int = 5
     confirm: int = 4
     gone: int = 3
     spread: float = 0.1
+    elsewhere: int = 3
+    history_size: int = 20
     entries: list[tuple[Target | None, bool]] = field(default_factory=list)
+    history: list[Target] = field(default_factory=list)
 
     def add(self, found: Target | None, expected: bool) -> None:
         """One new frame: what it verified (None: nothing), and whether it should have shown the cached target."""
         self.entries = [*self.entries, (found, expected)][-self.window :]
+        if found is not None:
+            self.history = [*self.history, found][-self.history_size :]
 
     def reset(self) -> None:
         """Forget the frames so far (the camera moved on, the target was replaced)."""
         self.entries = []
+        self.history = []
+
+    def seen_elsewhere(self) -> Target | None:
+        """Where the verified sightings since the last reset agree, when at least `elsewhere` of them do (within
+        `spread` of one of them), or None.
+
+        The window is short: a robot that drives past the object sees it for a few frames, and then, turned
+        towards the cached place, sees that place empty. When the cache was off (a target localized from afar
+        with a bad depth: S1's orange 0.44 m from where it stood), the vote says *gone* while the frames just
+        before showed the object, three times at one place: that place is the target, not a place to reject.
+        """
+        group = _largest_group(self.history, self.spread, self.elsewhere)
+        if group is None:
+            return None
+        members = sum(1 for t in self.history if t.distance_xy(group.xy) <= self.spread)
+        # Sightings split between look-alikes side by side (a verifier that takes either pepper for the red one)
+        # are no place: the group must hold most of what was verified.
+        return group if members >= ELSEWHERE_SHARE * len(self.history) else None
 
     def confirmed(self) -> Target | None:
         """The target at the mean of the largest group of verified sightings within `spread` of one of them, or
         None when no group has `confirm` (a median of sightings that alternate between two look-alikes lies
         between them, close to both: each sighting is a group's centre instead)."""
-        found = [t for t, _ in self.entries if t is not None]
-        if len(found) < self.confirm:
-            return None
-        xy = np.array([t.position[:2] for t in found])
-        near = np.linalg.norm(xy[:, None, :] - xy[None, :, :], axis=2) <= self.spread
-        sizes = near.sum(axis=1)
-        best = int(np.flatnonzero(sizes == sizes.max())[-1])  # among equals, the group of the newest sighting
-        if sizes[best] < self.confirm:
-            return None
-        close = [found[k] for k in np.flatnonzero(near[best])]
-        mean = np.mean(np.array([t.position for t in close]), axis=0)
-        return close[-1].moved_to(mean)
+        return _largest_group([t for t, _ in self.entries if t is not None], self.spread, self.confirm)
 
     def is_gone(self) -> bool:
         """Whether the frames say the target is not where it was cached."""

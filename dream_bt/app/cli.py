@@ -253,7 +253,29 @@ _BENCH_COMMANDS = {
         "the manipulation benchmark",
         "Pick and place on S1-S4, the grasping ablation at a table (Table III), and the arm's timings.",
     ),
+    "tasks": (
+        "dream_bt.app.cli",
+        "add_bench_tasks",
+        "run_bench_tasks",
+        "the task benchmark",
+        "The whole task on S1-S4 with a relocated object, both memory presets (Table I); locally or on Ray.",
+    ),
 }
+
+
+def add_bench_tasks(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``dream-bt bench tasks`` (``skills.bench.tasks``)."""
+    from skills.bench.tasks import add_bench_tasks_arguments
+
+    add_bench_tasks_arguments(parser)
+
+
+def run_bench_tasks(args: argparse.Namespace) -> int:
+    """``dream-bt bench tasks``, handed the engine's tree runner: the skills room may not import it itself."""
+    from dream_bt.testing.leaf import tick_leaf
+    from skills.bench.tasks import run_bench_tasks as run
+
+    return run(args, tick_leaf)
 
 
 def add_bench_navigation(parser: argparse.ArgumentParser) -> None:

@@ -18,8 +18,9 @@ from typing import Any, TextIO
 STAGE_LEAVES = ("Navigate", "Pickup", "Place")
 """The leaves whose runs are the task's stages."""
 
-SEARCH_LEAVES = ("Localize", "LookAround", "Explore", "Revisit", "Reacquire")
-"""The leaves whose success means the target was found (again)."""
+SEARCH_LEAVES = ("Localize", "Reacquire")
+"""The leaves whose success means the target was found (again): LookAround, Explore and Revisit succeed by
+looking, whether or not they saw it."""
 
 MOCKS = ("ScriptedStatus", "AlwaysSuccess", "AlwaysFailure")
 """What ``--mock`` puts in a leaf's place: such a node is still a stage when its name is a stage's."""

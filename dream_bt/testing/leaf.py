@@ -18,7 +18,7 @@ the same in a task tree. The session is any backend with ``resources()``, ``step
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -79,15 +79,17 @@ class LeafRun:
 class _FeedbackRecorder:
     """A runner view that keeps the leaf's feedback after every tick."""
 
-    def __init__(self) -> None:
+    def __init__(self, on_status: Callable[[BTNode, Status, Status], None] | None = None) -> None:
         self.feedback: list[str] = []
         self.leaf: BTNode | None = None
+        self._on_status = on_status
 
     def start(self, tree: BuiltTree) -> None:
         self.leaf = tree.nodes[-1]
 
     def on_status(self, node: BTNode, old: Status, new: Status) -> None:
-        pass
+        if self._on_status is not None:
+            self._on_status(node, old, new)
 
     def update(self, tree: BuiltTree, robot_time: float, tick: int) -> None:
         if self.leaf is not None:
@@ -116,6 +118,7 @@ def tick_leaf(
     budget_s: float = 60.0,
     rate_hz: float = 10.0,
     registry: NodeRegistry | None = None,
+    on_status: Callable[[BTNode, Status, Status], None] | None = None,
 ) -> LeafRun:
     """Tick one leaf (or a small tree) on a session until it completes or `budget_s` of robot time runs out.
 
@@ -126,6 +129,8 @@ def tick_leaf(
         budget_s: robot seconds before the leaf is halted (status TIMEOUT).
         rate_hz: ticks per second of robot time.
         registry: the node registry (the default one, with the skill leaves).
+        on_status: called with (node, old, new) at every status change, as it happens (a benchmark scores a
+            stage on the world's state at the moment its leaf succeeds).
 
     Raises:
         TreeFileError, TreeValidationError: the XML is not a valid tree.
@@ -136,7 +141,7 @@ def tick_leaf(
     environment = ScopeEnvironment(tree.scope)
     for key, value in (inputs or {}).items():
         environment.set(key, value)
-    recorder = _FeedbackRecorder()
+    recorder = _FeedbackRecorder(on_status)
     try:
         tree.setup(**session.resources())
         runner = Runner(

@@ -108,33 +108,7 @@ class Human:
     def _relocate(self, now: float, visible: Callable[[NDArray[np.float64], int], bool]) -> Relocation | None:
         w = self.world
         st = w.objects[self.spec.target]
-        names = self.spec.surfaces or tuple(f.name for f in w.scene.furniture if f.type in ("table", "counter"))
-        surfaces = [w.scene.furniture_by_name[n] for n in names]
-        others = [o for o in w.objects.values() if o.name != st.name and not o.held]
-        r_self = max(st.spec.extents[0], st.spec.extents[1]) / 2
-        candidates: list[tuple[float, float, float, str]] = []
-        for f in surfaces:
-            if f.name == st.support and len(surfaces) > 1:
-                continue
-            top = f.levels[-1]
-            hx, hy = f.size[0] / 2 - SURFACE_MARGIN_M, f.size[1] / 2 - SURFACE_MARGIN_M
-            if hx <= 0 or hy <= 0:
-                continue
-            c, s = math.cos(f.pose.theta), math.sin(f.pose.theta)
-            for lx in np.arange(-hx, hx + 1e-9, GRID_STEP_M):
-                for ly in np.arange(-hy, hy + 1e-9, GRID_STEP_M):
-                    x = f.pose.x + c * lx - s * ly
-                    y = f.pose.y + s * lx + c * ly
-                    ok = True
-                    for o in others:
-                        r_o = max(o.spec.extents[0], o.spec.extents[1]) / 2
-                        if math.hypot(o.pose[0, 3] - x, o.pose[1, 3] - y) < r_self + r_o + CLEARANCE_M:
-                            ok = False
-                            break
-                    if ok:
-                        candidates.append((x, y, top, f.name))
-        if not candidates:
-            return None
+        candidates = free_places(w, st.name, self.spec.surfaces)
         order = self.rng.permutation(len(candidates))
         for k in order[:200]:
             x, y, top, fname = candidates[int(k)]
@@ -149,6 +123,59 @@ class Human:
             self.relocations.append(move)
             return move
         return None
+
+
+def free_places(world: World, name: str, surfaces: tuple[str, ...] = ()) -> list[tuple[float, float, float, str]]:
+    """Where object `name` could stand: grid points on the tops of `surfaces` (default: every table and counter)
+    clear of the other objects, other than its own support (when there is another).
+
+    Returns:
+        (x, y, top height, furniture name) for each place.
+    """
+    st = world.objects[name]
+    names = surfaces or tuple(f.name for f in world.scene.furniture if f.type in ("table", "counter"))
+    tops = [world.scene.furniture_by_name[n] for n in names]
+    others = [o for o in world.objects.values() if o.name != st.name and not o.held]
+    r_self = max(st.spec.extents[0], st.spec.extents[1]) / 2
+    places: list[tuple[float, float, float, str]] = []
+    for f in tops:
+        if f.name == st.support and len(tops) > 1:
+            continue
+        hx, hy = f.size[0] / 2 - SURFACE_MARGIN_M, f.size[1] / 2 - SURFACE_MARGIN_M
+        if hx <= 0 or hy <= 0:
+            continue
+        c, s = math.cos(f.pose.theta), math.sin(f.pose.theta)
+        for lx in np.arange(-hx, hx + 1e-9, GRID_STEP_M):
+            for ly in np.arange(-hy, hy + 1e-9, GRID_STEP_M):
+                x = f.pose.x + c * lx - s * ly
+                y = f.pose.y + s * lx + c * ly
+                clear = all(
+                    math.hypot(o.pose[0, 3] - x, o.pose[1, 3] - y)
+                    >= r_self + max(o.spec.extents[0], o.spec.extents[1]) / 2 + CLEARANCE_M
+                    for o in others
+                )
+                if clear:
+                    places.append((x, y, f.levels[-1], f.name))
+    return places
+
+
+def place_at_random(scene: Scene, name: str, rng: np.random.Generator) -> tuple[Scene, str]:
+    """The scene with object `name` at a random free place on a table or counter, at a random yaw: a benchmark
+    trial's random placement, made before the simulator starts (its first frame already shows it there).
+
+    Returns:
+        The new scene and the furniture the object stands on (the scene unchanged when no place is free).
+    """
+    world = World.from_scene(scene)
+    places = free_places(world, name)
+    if not places:
+        return scene, world.objects[name].support
+    x, y, _, fname = places[int(rng.integers(len(places)))]
+    yaw = float(rng.uniform(-math.pi, math.pi))
+    objects = tuple(
+        replace(o, on=fname, at=(float(x), float(y)), yaw=yaw, level=-1) if o.name == name else o for o in scene.objects
+    )
+    return replace(scene, objects=objects), fname
 
 
 def relocating(scene: Scene, target: str, count: int) -> tuple[HumanSpec, str]:

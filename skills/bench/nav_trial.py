@@ -175,30 +175,31 @@ def choose_target(spec: TrialSpec) -> str:
 
 class _WatchedLocalizer:
     """The session's localizer, unchanged, that asks the human to move the target after its first verified answer
-    (from retrieval or from given images: Localize's newest frames, Navigate's focused verification)."""
+    for the target's query (from retrieval or from given images: Localize's newest frames, Navigate's focused
+    verification); answers for other queries (the bowl of a pick-and-place task) do not count."""
 
-    def __init__(self, inner: Any, on_found: Callable[[], None]) -> None:
+    def __init__(self, inner: Any, on_found: Callable[[str], None]) -> None:
         self._inner = inner
         self._on_found = on_found
 
-    def localize(self, *args: Any, **kwargs: Any) -> Any:
-        return self._watch(self._inner.localize(*args, **kwargs))
+    def localize(self, query: str, *args: Any, **kwargs: Any) -> Any:
+        return self._watch(query, self._inner.localize(query, *args, **kwargs))
 
-    def localize_in_images(self, *args: Any, **kwargs: Any) -> Any:
-        return self._watch(self._inner.localize_in_images(*args, **kwargs))
+    def localize_in_images(self, query: str, *args: Any, **kwargs: Any) -> Any:
+        return self._watch(query, self._inner.localize_in_images(query, *args, **kwargs))
 
-    def _watch(self, outcome: Any) -> Any:
+    def _watch(self, query: str, outcome: Any) -> Any:
         if getattr(outcome, "found", False):
-            self._on_found()
+            self._on_found(query)
         return outcome
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._inner, name)
 
 
-class _BenchSession:
+class RelocatingSession:
     """The simulator session as the runner sees it, plus what the benchmark watches: the true path of the base and
-    the first localisation (which triggers the human)."""
+    the first localisation of the target (which asks the human to move it, mode "on_request")."""
 
     def __init__(self, session: SimSession, target: str) -> None:
         self.session = session
@@ -209,8 +210,8 @@ class _BenchSession:
         self._last = (pose.x, pose.y)
         self._localizer = _WatchedLocalizer(session.localizer, self._found)
 
-    def _found(self) -> None:
-        if math.isnan(self.localized_at):
+    def _found(self, query: str) -> None:
+        if query == self.target and math.isnan(self.localized_at):
             self.localized_at = self.session.sim.time
             self.session.sim.human.request(self.session.sim.time)
 
@@ -300,7 +301,7 @@ def run_trial(spec: TrialSpec, run_tree: RunTree) -> TrialResult:
     session = SimSession.start(spec.scene, spec.sim_seed, width=spec.width, height=spec.height, human=human)
     # The true map's shortest path from the start; the furniture never moves, the human moves only the target.
     plan = FloorPlan(session.sim, 0.05, SHORTEST_PATH_CLEARANCE_M)
-    watched = _BenchSession(session, target)
+    watched = RelocatingSession(session, target)
     run = run_tree(spec.tree_xml, watched, inputs={"object": target}, budget_s=spec.time_limit_s)
     sim = session.sim
     out = TrialResult(spec.scene, spec.index, spec.seed, target, status=run.status)
@@ -327,6 +328,7 @@ def run_trial(spec: TrialSpec, run_tree: RunTree) -> TrialResult:
 
 
 __all__ = [
+    "RelocatingSession",
     "RunTree",
     "TrialResult",
     "TrialSpec",

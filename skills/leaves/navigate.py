@@ -404,7 +404,7 @@ class Navigate(SkillLeaf):
             moved = self._accept(confirmed)
             if moved > 0.1:  # the docking point was chosen for the old position
                 self._replan(f"target refined by {moved:.2f} m")
-        elif self.vote.is_gone():
+        elif self.vote.is_gone() and not self._seen_elsewhere():
             self._gone(f"{self.target} is no longer there: not seen in frames that should show it")
 
     def _expected(self, sighting: Sighting) -> int:
@@ -441,6 +441,26 @@ class Navigate(SkillLeaf):
             self.stats["stale"] += 1
             self.fail("stale", f"{self.query} seen {moved:.2f} m from where it was cached, at {found}")
         return moved
+
+    def _seen_elsewhere(self) -> bool:
+        """When the cached place is empty but the frames since the vote began agree on another place, take that
+        place (`_accept`: refined within the stale distance, else ``stale`` with the new place) and plan again.
+
+        Returns:
+            whether the target was moved and the leaf drives on.
+
+        Raises:
+            LeafFailure: ``stale``, the agreed place being beyond the stale distance from the cache.
+        """
+        seen = self.vote.seen_elsewhere()
+        if seen is None:
+            return False
+        self.vote.reset()
+        moved = self._accept(seen)
+        self.phase = "drive"
+        self.final = False
+        self._replan(f"target seen {moved:.2f} m from where it was cached")
+        return True
 
     def _gone(self, message: str) -> None:
         """Fail ``stale``: the target is not where it was cached; the place goes to the target's rejected places."""
@@ -536,6 +556,8 @@ class Navigate(SkillLeaf):
         confirmed = self.vote.confirmed()
         if confirmed is None:
             if self.vote.is_gone():
+                if self._seen_elsewhere():
+                    return Status.RUNNING
                 self._gone(f"{self.target} is not in the docking point's view (frames that should show it)")
             if self.look_frames >= FRAMES_PER_LOOK:
                 return self._look_again("not seen" if sighting.found is None else "not confirmed")

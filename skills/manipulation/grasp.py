@@ -130,6 +130,10 @@ def footprint_axes(points: FloatArray) -> FootprintAxes:
     return FootprintAxes(centre, e2, e1, l2, l1, middle)
 
 
+ROUND_YAW_TURNS_DEG = (90.0, 45.0, -45.0)
+"""The top-down grasp of a round footprint is also offered turned by these angles about the vertical."""
+
+
 def heuristic_grasps(
     points: FloatArray,
     origin_xy: Sequence[float] | FloatArray = (0.0, 0.0),
@@ -201,6 +205,16 @@ def heuristic_grasps(
                 along = -along  # tilt away from the robot, never towards it
             score = 1.0 - 0.01 * (2 * rank + k)
             grasps.append(_grasp_at(body, centre, c, widths[k], along, pitch, score, palm_clearance))
+    if round_footprint and any(p >= 90.0 - 1e-6 for p in pitches_deg):
+        # A round object has no closing axis of its own: where the first yaw puts a finger into a wall (an orange
+        # against the basket's side), a turned one may not. Offered last, so they change nothing where the
+        # others can be executed (our addition).
+        for j, turn in enumerate(ROUND_YAW_TURNS_DEG):
+            t = math.radians(turn)
+            c = np.array([math.cos(t) * closing[0] - math.sin(t) * closing[1],
+                          math.sin(t) * closing[0] + math.cos(t) * closing[1]])  # fmt: skip
+            score = 1.0 - 0.01 * (2 * len(pitches_deg) + j)
+            grasps.append(_grasp_at(body, centre, c, _width(body, c), sight, 90.0, score, palm_clearance))
     return grasps
 
 

@@ -64,10 +64,14 @@ def test_the_grasp_is_top_down_first_then_tilted_away_from_the_robot() -> None:
     points = box_cloud((0.7, 0.0, 0.79), (0.06, 0.06, 0.08), 0.0)
     grasps = heuristic_grasps(points, origin_xy=(0.16, 0.0))
     pitches = [round(g.pitch_deg) for g in grasps]
-    assert pitches == [90, 60, 45, 30, 15, 0]
-    for g in grasps[1:]:
+    # A square footprint is round (no axis of its own): its top-down grasp turned about the vertical comes last.
+    assert pitches == [90, 60, 45, 30, 15, 0, 90, 90, 90]
+    for g in grasps[1:6]:
         assert g.approach[0] > 0  # towards +x, away from the arm at x = 0.16
         assert abs(float(np.dot(g.approach, g.closing))) < 1e-9
+    turned = [math.degrees(math.atan2(g.closing[1], g.closing[0])) % 180 for g in grasps[6:]]
+    assert turned == pytest.approx([0.0, 135.0, 45.0], abs=0.1)  # the first closes across sight (along y): +90, +-45
+    assert [g.score for g in grasps] == sorted((g.score for g in grasps), reverse=True)
 
 
 def test_an_object_lying_across_the_line_of_sight_is_also_offered_tilted_along_it() -> None:

@@ -71,3 +71,34 @@ def test_projection_and_the_image_border() -> None:
     bottle = (205.9, 109.3, 248.4, 237.1)
     assert not box_fully_visible(bottle, 320, 240) and box_fully_visible(bottle, 320, 240, slack=0.0)
     assert box_fully_visible((205.9, 90.0, 248.4, 210.0), 320, 240)  # 12 % of its height above the edge
+
+
+def test_a_cache_that_was_off_moves_to_where_the_frames_before_agreed_the_object_stands() -> None:
+    # S1's orange, localized from afar 0.44 m off: driving up, three frames verify it at its true place; then the
+    # camera turns to the cached place, which is empty. The vote says gone; the sightings say where it is.
+    vote = SightingVote()
+    for found in (at(5.08, 0.46), at(5.09, 0.43), at(5.09, 0.44), None, None, None, None):
+        vote.add(found, expected=True)
+    assert vote.is_gone()
+    seen = vote.seen_elsewhere()
+    assert seen is not None and abs(seen.position[0] - 5.087) < 0.01 and abs(seen.position[1] - 0.443) < 0.01
+
+
+def test_accepts_split_between_look_alikes_are_no_place_to_move_the_target_to() -> None:
+    vote = SightingVote()
+    for found in (
+        at(3.65, 0.48),
+        at(3.80, 0.48),
+        at(3.65, 0.49),
+        at(3.81, 0.48),
+        at(3.66, 0.48),
+        None,
+        None,
+        None,
+        None,
+    ):
+        vote.add(found, expected=True)
+    assert vote.is_gone()
+    assert vote.seen_elsewhere() is None  # three at one pepper, two at the other: no majority
+    vote.reset()
+    assert vote.seen_elsewhere() is None and vote.history == []
