@@ -10,6 +10,7 @@ only the frames whose image the memory still stores.
 from __future__ import annotations
 
 from drivers.interfaces import RGBDFrame, SlamEstimate
+from drivers.sim.recording import ReplayWriter
 from drivers.sim.simulator import Simulator
 from memory.localizer.interfaces import ImageEncoder, ImageView
 from memory.localizer.sim_models import RenderedFrames
@@ -56,13 +57,22 @@ class SimPerception:
         memory: the memory to feed.
         encoder: the image encoder (the simulated one reads `frames`).
         frames: the rendered-frame store shared with the simulated models.
+        recorder: writes every integrated frame and pose-graph update in the replay layout (None: nothing).
     """
 
-    def __init__(self, sim: Simulator, memory: SpatialMemory, encoder: ImageEncoder, frames: RenderedFrames) -> None:
+    def __init__(
+        self,
+        sim: Simulator,
+        memory: SpatialMemory,
+        encoder: ImageEncoder,
+        frames: RenderedFrames,
+        recorder: ReplayWriter | None = None,
+    ) -> None:
         self.sim = sim
         self.memory = memory
         self.encoder = encoder
         self.frames = frames
+        self.recorder = recorder
         self.last_frame_id: int | None = None
         self.integrated = 0
 
@@ -72,8 +82,11 @@ class SimPerception:
         Returns:
             the id of the frame integrated, or None.
         """
-        for update in self.sim.robot.slam.poll_updates():
+        updates = self.sim.robot.slam.poll_updates()
+        for update in updates:
             self.memory.apply_pose_graph_update(update.poses)
+        if self.recorder is not None and updates:
+            self.recorder.add_updates(updates)
         # The frame is rendered only when it will be integrated: two camera frames in three are not SLAM's.
         newest = self.sim.latest_frame_id()
         if newest is None or newest == self.last_frame_id or newest % self.sim.cfg.slam_every_n_frames:
@@ -81,7 +94,9 @@ class SimPerception:
                 self.sim.robot.camera.latest_frame()  # raises the camera's own SensorDropout, as before
             return None
         frame = self.sim.robot.camera.latest_frame()
-        integrate_frame(self.sim, self.memory, self.encoder, self.frames, frame)
+        estimate = integrate_frame(self.sim, self.memory, self.encoder, self.frames, frame)
+        if self.recorder is not None:  # the run as a replayable RGB-D log: what the memory was given
+            self.recorder.add_frame(frame, estimate)
         self.last_frame_id = frame.frame_id
         self.integrated += 1
         return frame.frame_id

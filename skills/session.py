@@ -14,15 +14,16 @@ The perception models are the simulated ones (docs/localizer.md); the text encod
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
-from PIL import Image
 
 from drivers.interfaces import Robot
+from drivers.sim.recording import ReplayWriter
 from drivers.sim.scene import HumanSpec, Scene
 from drivers.sim.simulator import Simulator, make_sim
 from memory.config import MemoryConfig
@@ -33,6 +34,7 @@ from memory.localizer.sim_models import RenderedFrames, SimDetector, SimImageEnc
 from memory.spatial_memory import SpatialMemory
 from skills.bench.tour import instance_labels
 from skills.perception import SimPerception
+from skills.run_maps import MapMarks, save_run_maps
 
 
 def _stuff_ids(sim: Simulator) -> list[int]:
@@ -49,6 +51,8 @@ class SimSession:
     localizer: HybridLocalizer
     perception: SimPerception
     config: Any = None
+    path: list[tuple[float, float, float]] = field(default_factory=list)
+    """(robot time, x, y) of the base as SLAM estimated it, every step."""
 
     @classmethod
     def start(
@@ -61,6 +65,7 @@ class SimSession:
         width: int = 640,
         height: int = 480,
         human: HumanSpec | None = None,
+        record_dir: Path | None = None,
     ) -> SimSession:
         """Load a scene and set up perception.
 
@@ -72,6 +77,7 @@ class SimSession:
             config: the whole configuration, handed to the leaves as ``config``.
             width, height: the wrist camera's resolution.
             human: replaces the scene's human (e.g. ``HumanSpec(mode="never")``).
+            record_dir: write the run as an RGB-D log in the replay layout here (``dream-bt replay`` reads it).
 
         Raises:
             SceneError: a malformed scene file (``path:line: ...``).
@@ -97,7 +103,8 @@ class SimSession:
             localizer_config,
             segmenter=SimSegmenter(frames, stuff_ids=_stuff_ids(sim), seed=seed),
         )
-        return cls(sim, memory, localizer, SimPerception(sim, memory, encoder, frames), config)
+        recorder = ReplayWriter(record_dir) if record_dir is not None else None
+        return cls(sim, memory, localizer, SimPerception(sim, memory, encoder, frames, recorder), config)
 
     @property
     def robot(self) -> Robot:
@@ -112,6 +119,8 @@ class SimSession:
         """Advance the simulator by one tick's period and integrate what SLAM processed."""
         self.sim.step(dt)
         self.perception.update()
+        pose = self.robot.slam.base_pose()
+        self.path.append((self.sim.time, float(pose.x), float(pose.y)))
 
     def stop(self, reason: str) -> None:
         """Stop every device that can move; one that fails to stop does not keep the others moving.
@@ -128,23 +137,34 @@ class SimSession:
         if failures:
             raise RuntimeError(f"could not stop {', '.join(failures)}")
 
-    def save_map(self, path: Path, scale: int = 4) -> bool:
-        """Draw the memory's 2D map (obstacle dark, navigable light, frontier blue, unknown grey) as a PNG.
+    def close(self) -> None:
+        """Finish the RGB-D log, if one is written (its side files flushed: it replays as far as it got)."""
+        if self.perception.recorder is not None:
+            self.perception.recorder.close()
+
+    def save_map(
+        self,
+        path: Path,
+        dock_times: Sequence[float] = (),
+        targets: Sequence[tuple[str, tuple[float, float]]] = (),
+        query: str = "",
+    ) -> bool:
+        """Draw the memory's final maps with the robot's path (`skills.run_maps`) as a PNG.
+
+        Args:
+            path: the PNG to write.
+            dock_times: robot times at which a Navigate leaf arrived (the docking points are the path there).
+            targets: (label, (x, y)) of the targets to mark.
+            query: the words whose semantic map is drawn.
 
         Returns:
             False when the memory is still empty (nothing is written).
         """
-        if len(self.memory) == 0:
-            return False
-        maps = self.memory.grid_maps()
-        image = np.full((*maps.shape, 3), 200, dtype=np.uint8)
-        image[maps.navigable] = (245, 245, 240)
-        image[maps.frontier] = (90, 150, 230)
-        image[maps.obstacle] = (40, 40, 40)
-        # Rows of the picture run along the grid's second axis, upwards, so that it reads like a floor plan.
-        picture = np.flipud(image.transpose(1, 0, 2)).repeat(scale, axis=0).repeat(scale, axis=1)
-        Image.fromarray(picture).save(path)
-        return True
+        track = np.array([(x, y) for _, x, y in self.path]) if self.path else np.zeros((0, 2))
+        times = np.array([t for t, _, _ in self.path])
+        docks = [tuple(track[int(np.argmin(np.abs(times - t)))]) for t in dock_times] if len(times) else []
+        marks = MapMarks(track, [(float(x), float(y)) for x, y in docks], targets, query)
+        return save_run_maps(self.memory, marks, path, self.localizer.text_encoder)
 
     def relocations(self) -> list[dict[str, Any]]:
         """What the simulated human moved, when, from where to where (for the run's summary, never for a skill)."""

@@ -380,7 +380,23 @@ def _add_run_parser(sub: _Subparsers) -> None:
         default="dream",
         help="the memory's policy: dream (RMP, bounded history) or dynamem (keeps everything) (default: dream)",
     )
+    p.add_argument(
+        "--parser",
+        choices=("rules", "llm"),
+        default="rules",
+        help="how the instruction is read: the rules (default), or the rules and else a language model at the "
+        "verifier's OpenAI-compatible endpoint (see dream-bt config)",
+    )
     p.add_argument("--json", type=Path, metavar="OUT", help="also write the run's summary (JSON) here")
+    p.add_argument(
+        "--camera",
+        default="320x240",
+        metavar="WxH",
+        help="the simulated wrist camera's resolution (default 320x240, the benchmarks'; the D435i gives 640x480)",
+    )
+    p.add_argument(
+        "--no-rgbd", action="store_true", help="do not keep the run as an RGB-D log (rgbd/ in the log folder)"
+    )
     p.add_argument("--rate", type=float, help="ticks per second of robot time (default: the configuration's, 10)")
     p.add_argument("--max-time", type=float, help="robot seconds before giving up (default: the configuration's)")
     p.add_argument("--config", type=Path, metavar="FILE", help="a configuration file (see dream-bt config)")

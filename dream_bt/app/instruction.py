@@ -14,8 +14,8 @@ find               find X, look for X, search for X, where is X               fi
 =================  =========================================================  =====================
 
 Articles and politeness are dropped; colours and other adjectives stay part of the name, because they are what
-tells the green bowl from the red one. A free-form parser through a language model is not part of this
-version (README: Simplifications).
+tells the green bowl from the red one. Other words go to a language model only when asked
+(``run --parser llm``, `dream_bt.app.llm_instruction`).
 """
 
 from __future__ import annotations

@@ -73,9 +73,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     )
     task = settings.task
     print(f"dream-bt: {task.describe()}; tree {tree.tree_id} from {args.tree}; logs in {run_dir}", file=sys.stderr)
-    result = runner.run()
+    try:
+        result = runner.run()
+    finally:
+        if session is not None:
+            session.close()
     if session is not None:
-        _save_map(session, run_dir / "map.png")
+        _save_map(session, run_dir, tree, task)
     print_result(result)
     _report(args, result, tree, run_dir, session)
     tree.dispose()
@@ -112,15 +116,12 @@ def read_settings(args: argparse.Namespace) -> RunSettings:
         CommandError: an instruction that is not a pick-and-place one, a rate that is not positive.
         ConfigError: a configuration file that cannot be used.
     """
-    try:
-        task = parse_instruction(args.instruction)
-    except InstructionError as exc:
-        raise CommandError(f"dream-bt run: {exc}") from None
+    config = load_config(args.config)
+    task = _parse(args, config)
     if args.tree is None:  # the task's own tree; --tree runs any other with the same blackboard entries
         args.tree = trees_dir() / task.form.tree_file
     if args.relocations < 0:
         raise CommandError(f"dream-bt run: --relocations must be 0 or more, not {args.relocations}")
-    config = load_config(args.config)
     rate = args.rate if args.rate is not None else config.runner.rate_hz
     max_time = args.max_time if args.max_time is not None else config.runner.max_time_s
     if rate <= 0:
@@ -132,6 +133,26 @@ def read_settings(args: argparse.Namespace) -> RunSettings:
             ExitStatus.FAILURE,
         )
     return RunSettings(task, config, rate, max_time)
+
+
+def _parse(args: argparse.Namespace, config: DreamConfig) -> Task:
+    """The instruction's task: by the rules, or (``--parser llm``) by the rules and else the language model.
+
+    Raises:
+        CommandError: words that are no task (exit 2), or an endpoint that cannot be used (exit 1).
+    """
+    try:
+        if getattr(args, "parser", "rules") == "llm":
+            from dream_bt.app.llm_instruction import parse_with_llm
+            from memory.localizer.verifier_client import VerifierConfigError, VerifierError
+
+            try:
+                return parse_with_llm(args.instruction, config.localizer)
+            except (VerifierError, VerifierConfigError) as exc:
+                raise CommandError(f"dream-bt run --parser llm: {exc}", ExitStatus.FAILURE) from None
+        return parse_instruction(args.instruction)
+    except InstructionError as exc:
+        raise CommandError(f"dream-bt run: {exc}") from None
 
 
 def load_task_tree(args: argparse.Namespace) -> tuple[TreeLibrary, NodeRegistry]:
@@ -207,7 +228,11 @@ def start_session(args: argparse.Namespace, task: Task, config: DreamConfig, tre
         if note:
             print(f"warning: {note}", file=sys.stderr)
         memory = config.memory.with_preset(args.preset)
-        session = SimSession.start(scene, args.seed, memory, config.localizer, config, human=human)
+        record = None if args.no_rgbd else run_dir / "rgbd"
+        width, height = _camera_size(getattr(args, "camera", "320x240"))
+        session = SimSession.start(
+            scene, args.seed, memory, config.localizer, config, width, height, human=human, record_dir=record
+        )
     except ValueError as exc:  # a malformed scene file (path:line: ...), a start pose in furniture
         tree.dispose()
         raise CommandError(str(exc)) from None
@@ -217,6 +242,18 @@ def start_session(args: argparse.Namespace, task: Task, config: DreamConfig, tre
     except (Exception, KeyboardInterrupt) as exc:
         return _setup_failed(session, tree, run_dir, exc, time.monotonic() - started)
     return session
+
+
+def _camera_size(text: str) -> tuple[int, int]:
+    """``--camera WxH`` as (width, height).
+
+    Raises:
+        ValueError: not two positive integers joined by an x (reported as bad input).
+    """
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(p.isdigit() and int(p) >= 16 for p in parts):
+        raise ValueError(f"dream-bt run: --camera is {text!r}; expected WIDTHxHEIGHT in pixels, e.g. 640x480")
+    return int(parts[0]), int(parts[1])
 
 
 def _setup_failed(session: Any, tree: BuiltTree, run_dir: Path, exc: BaseException, seconds: float) -> RunResult:
@@ -234,16 +271,29 @@ def _setup_failed(session: Any, tree: BuiltTree, run_dir: Path, exc: BaseExcepti
         session.stop(reason)  # the session is up: leave its devices stopped
     except Exception as stop_exc:
         result.errors.append(f"the robot's stop failed: {type(stop_exc).__name__}: {stop_exc}")
+    session.close()
     tree.dispose()
     write_result(result, run_dir)
     return result
 
 
-def _save_map(session: Any, path: Path) -> None:
+def _save_map(session: Any, run_dir: Path, tree: BuiltTree, task: Task) -> None:
+    """``maps.png``: the memory's maps with the path, the docking points (where a Navigate leaf arrived) and the
+    targets the tree holds at the end."""
     try:
-        session.save_map(path)
+        arrivals = [
+            float(e["t"])
+            for e in (json.loads(line) for line in (run_dir / "events.jsonl").read_text().splitlines() if line)
+            if e.get("event") == "status" and e.get("id") == "Navigate" and e.get("to") == "SUCCESS"
+        ]
+        targets = [
+            (f"{key}: {value.query}", value.xy)
+            for key, value in tree.blackboard().items()
+            if hasattr(value, "xy") and hasattr(value, "query")
+        ]
+        session.save_map(run_dir / "maps.png", arrivals, targets, task.pick)
     except Exception as exc:  # the result is already written; a missing picture is only a warning
-        print(f"warning: no map in the run folder: {type(exc).__name__}: {exc}", file=sys.stderr)
+        print(f"warning: no maps in the run folder: {type(exc).__name__}: {exc}", file=sys.stderr)
 
 
 def _draw_quietly(library: TreeLibrary, registry: NodeRegistry, output: Path) -> None:

@@ -33,6 +33,9 @@ from PIL import Image
 
 from drivers.interfaces import PoseGraphUpdate, RGBDFrame, SlamEstimate
 
+PNG_LEVEL = 1
+"""The PNGs' zlib compression level (0-9)."""
+
 
 def _matrix_text(m: NDArray[np.float64]) -> str:
     return "\n".join(" ".join(f"{v:.9g}" for v in row) for row in np.asarray(m)) + "\n"
@@ -118,8 +121,10 @@ class ReplayWriter:
             self._intrinsics_written = True
         n = self.frames_written
         stem = self.root / "frames" / f"frame-{n:06d}"
-        Image.fromarray(frame.color).save(f"{stem}.color.png")
-        Image.fromarray(depth_to_png_mm(frame.depth)).save(f"{stem}.depth.png")
+        # zlib level 1: a fifth of the default level's time (36 against 168 ms a 640 x 480 frame here), the files
+        # a little larger; a run records every frame SLAM processes, inside the tick loop.
+        Image.fromarray(frame.color).save(f"{stem}.color.png", compress_level=PNG_LEVEL)
+        Image.fromarray(depth_to_png_mm(frame.depth)).save(f"{stem}.depth.png", compress_level=PNG_LEVEL)
         Path(f"{stem}.pose.txt").write_text(_matrix_text(estimate.T_map_camera), encoding="utf-8")
         self._stamps.write(f"{frame.stamp:.6f}\n")
         self._ids.write(f"{frame.frame_id}\n")

@@ -45,6 +45,37 @@ from skills.target import Target
 FloatArray = NDArray[np.float64]
 
 
+BASKET_PITCHES_DEG = (90.0, 75.0, 60.0)
+"""The approaches offered for the re-grasp from the basket, in order (degrees below the horizon)."""
+
+
+BASKET_INNER_HALF_M = (0.13, 0.19)
+"""Half the basket's inside along x and y (the robot description's walls, 0.01 m thick, at 0.135 and 0.195)."""
+NEAR_WALL_M = 0.08
+"""An object whose centre is closer than this to a wall's inside has the gripper's body over that wall."""
+
+
+def basket_viewpoint(object_xy: FloatArray, arm_xy: FloatArray) -> FloatArray:
+    """Where the heuristic grasp should take its line of sight from, for an object in the basket.
+
+    Its tilted approaches lean along that line, away from the viewpoint, which puts the gripper's body on the
+    viewpoint's side of the object. Next to a wall, the viewpoint is on the far side from the wall: the body
+    leans away from it and the fingers close along it (an orange rolled against the left wall: every top-down
+    and arm-side tilt put the gripper's base into that wall). Elsewhere, the arm's base, as on a table.
+
+    Args:
+        object_xy: the object's footprint centre in the robot base frame.
+        arm_xy: the arm's base on the floor plan.
+    """
+    x, y = float(object_xy[0] - BASKET_FLOOR[0]), float(object_xy[1] - BASKET_FLOOR[1])
+    hx, hy = BASKET_INNER_HALF_M
+    walls = {(1.0, 0.0): hx - x, (-1.0, 0.0): hx + x, (0.0, 1.0): hy - y, (0.0, -1.0): hy + y}
+    outward, gap = min(walls.items(), key=lambda item: item[1])
+    if gap > NEAR_WALL_M:
+        return np.asarray(arm_xy, np.float64)
+    return np.asarray(object_xy, np.float64)[:2] - np.asarray(outward)
+
+
 class Place(ManipulationLeaf):
     """Re-grasp the object from the basket and place it in the container."""
 
@@ -92,9 +123,11 @@ class Place(ManipulationLeaf):
         self.refresh_scene([self.container_keep_out])
         grasps = heuristic_grasps(
             cloud.points,
-            self.model.arm_base_in_robot_base[:2, 3],
+            basket_viewpoint(cloud.points[:, :2].mean(axis=0), self.model.arm_base_in_robot_base[:2, 3]),
             support_z=float(BASKET_FLOOR[2]),
-            pitches_deg=(90.0,),
+            # Top-down first; an object against the basket's wall leaves no room there for the gripper's body,
+            # which a tilt away from the wall (towards the arm) lifts clear of it.
+            pitches_deg=BASKET_PITCHES_DEG,
         )
         try:
             planned = choose_grasp(

@@ -39,6 +39,7 @@ class FakeSession:
     """Stands in for the simulator session (starting the real one takes seconds)."""
 
     stops: list[str] = []
+    closed = False
 
     @classmethod
     def start(cls, *args: Any, **kwargs: Any) -> FakeSession:
@@ -50,6 +51,9 @@ class FakeSession:
     def stop(self, reason: str) -> None:
         FakeSession.stops.append(reason)
 
+    def close(self) -> None:
+        FakeSession.closed = True
+
 
 def test_a_leaf_setup_that_raises_leaves_the_session_stopped_and_says_why(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
@@ -59,11 +63,11 @@ def test_a_leaf_setup_that_raises_leaves_the_session_stopped_and_says_why(
     registry.register(NeedsACamera, origin="test")
     library = library_from_source('<root BTCPP_format="4"><BehaviorTree ID="T"><NeedsACamera/></BehaviorTree></root>')
     tree = build_tree(library, registry)
-    args = argparse.Namespace(backend="sim", scene="S1", seed=0, relocations=1, preset="dream")
+    args = argparse.Namespace(backend="sim", scene="S1", seed=0, relocations=1, preset="dream", no_rgbd=True)
     FakeSession.stops = []
     result = start_session(args, Task("orange", "green bowl"), DreamConfig(), tree, tmp_path)
     assert isinstance(result, RunResult)
-    assert FakeSession.stops == [result.reason]
+    assert FakeSession.stops == [result.reason] and FakeSession.closed
     assert "no wrist camera" in result.reason
     assert (result.status, result.cause, result.exit_code) == ("ERROR", "setup", ExitStatus.FAILURE)
     written = json.loads((tmp_path / "result.json").read_text())

@@ -13,7 +13,12 @@ import math
 import numpy as np
 import pytest
 
+from drivers.robot.model import RobotModel
+from skills.leaves.place import BASKET_PITCHES_DEG, basket_viewpoint
 from skills.manipulation.grasp import PALM_DEPTH_M, Grasp, footprint_axes, heuristic_grasps, wrap_angle
+from skills.manipulation.grasp_plan import choose_grasp
+from skills.manipulation.ik import OutOfReach
+from skills.manipulation.manipulation_leaf import BASKET_FLOOR, TUCKED
 from skills.manipulation.object_cloud import backproject_mask, box_mask, drop_stray_points
 from skills.manipulation.placement import placement_point
 
@@ -179,3 +184,25 @@ def test_a_round_object_seen_from_one_side_is_grasped_at_its_centre_not_at_the_m
     grasp = heuristic_grasps(seen, origin_xy=(0.16, 0.0), support_z=0.75)[0]
     assert abs(float(np.mean(seen[:, 0])) - 0.7) > 0.005  # what is seen is biased towards the camera
     assert grasp.position[:2] == pytest.approx(centre[:2], abs=0.004)
+
+
+def test_an_orange_rolled_against_the_baskets_wall_can_still_be_grasped() -> None:
+    # S1's default run: the orange dropped into the basket rolled to its left wall (y = 0.15, the wall's inside at
+    # 0.19). From the arm's side every top-down and tilted grasp put the gripper's base into that wall; seen from
+    # the far side of the wall, the tilt leans the body away from it and the fingers close along it.
+    model = RobotModel.load()
+    rng = np.random.default_rng(0)
+    d = rng.normal(size=(600, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    centre = np.array([-0.26, 0.15, float(BASKET_FLOOR[2]) + 0.0375])
+    points = centre + 0.0375 * d[d[:, 2] > -0.2]  # what a camera looking down sees
+    arm = model.arm_base_in_robot_base[:2, 3]
+    assert np.allclose(basket_viewpoint(centre[:2], arm), centre[:2] - (0.0, 1.0))  # the left wall is nearest
+    assert np.allclose(basket_viewpoint(np.array([-0.22, 0.0]), arm), arm)  # in the middle: the arm's side
+    grasps = heuristic_grasps(points, basket_viewpoint(centre[:2], arm), support_z=float(BASKET_FLOOR[2]),
+                              pitches_deg=BASKET_PITCHES_DEG)  # fmt: skip
+    planned = choose_grasp(model, grasps, TUCKED, [], pregrasp_offset=0.2)
+    assert abs(planned.grasp.closing[1]) < 0.2  # closing along the wall (x), not into it
+    from_the_arm = heuristic_grasps(points, arm, support_z=float(BASKET_FLOOR[2]), pitches_deg=(90.0,))
+    with pytest.raises(OutOfReach, match="basket"):
+        choose_grasp(model, from_the_arm[:1], TUCKED, [], pregrasp_offset=0.2)

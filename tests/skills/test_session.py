@@ -16,6 +16,7 @@ from dream_bt.nodes.base import BTAction, TreeContext
 from dream_bt.registry import default_registry
 from dream_bt.runner import Runner
 from dream_bt.testing import library_from_source
+from memory.logformat import LogReader
 from skills.session import SimSession
 
 
@@ -85,7 +86,13 @@ def test_run_in_the_simulator_with_scripted_skills(tmp_path: Path, repo_root: Pa
     assert saved["status"] == "SUCCESS"
     assert saved["extra"]["simulator"]["scene"] == "S2"
     assert saved["extra"]["simulator"]["frames_integrated"] >= 3
-    assert (run_dir / "map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # the memory's 2D map
+    # The memory's final maps with the robot's path, and the run as an RGB-D log that replays into a memory.
+    assert (run_dir / "maps.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    log = LogReader(run_dir / "rgbd")
+    assert len(log) == saved["extra"]["simulator"]["frames_integrated"]
+    replayed = run_cli("replay", str(run_dir / "rgbd"), "--json", str(tmp_path / "replay.json"), timeout=300)
+    assert replayed.returncode == 0, replayed.stderr
+    assert json.loads((tmp_path / "replay.json").read_text())["frames"] == len(log)
 
 
 def test_a_bad_scene_is_reported_at_its_line(tmp_path: Path, repo_root: Path) -> None:
