@@ -77,7 +77,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         result = runner.run()
     finally:
         if session is not None:
-            session.close()
+            _close(session)
     if session is not None:
         _save_map(session, run_dir, tree, task)
     print_result(result)
@@ -244,6 +244,14 @@ def start_session(args: argparse.Namespace, task: Task, config: DreamConfig, tre
     return session
 
 
+def _close(session: Any) -> None:
+    """Finish the session's RGB-D log; a log that could not be written is a warning (the run's result stands)."""
+    try:
+        session.close()
+    except OSError as exc:
+        print(f"warning: the RGB-D log is incomplete: {exc}", file=sys.stderr)
+
+
 def _camera_size(text: str) -> tuple[int, int]:
     """``--camera WxH`` as (width, height).
 
@@ -271,7 +279,7 @@ def _setup_failed(session: Any, tree: BuiltTree, run_dir: Path, exc: BaseExcepti
         session.stop(reason)  # the session is up: leave its devices stopped
     except Exception as stop_exc:
         result.errors.append(f"the robot's stop failed: {type(stop_exc).__name__}: {stop_exc}")
-    session.close()
+    _close(session)
     tree.dispose()
     write_result(result, run_dir)
     return result

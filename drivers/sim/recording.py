@@ -24,6 +24,7 @@ written too (``announce_keyframes``), so that every keyframe is a pose-graph nod
 from __future__ import annotations
 
 import json
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import IO
 
@@ -33,8 +34,16 @@ from PIL import Image
 
 from drivers.interfaces import PoseGraphUpdate, RGBDFrame, SlamEstimate
 
+
+def _save_pngs(stem: Path, color: Image.Image, depth: Image.Image) -> None:
+    color.save(f"{stem}.color.png", compress_level=PNG_LEVEL)
+    depth.save(f"{stem}.depth.png", compress_level=PNG_LEVEL)
+
+
 PNG_LEVEL = 1
 """The PNGs' zlib compression level (0-9)."""
+MAX_PENDING = 32
+"""Frames waiting to be encoded at most; the next waits for the oldest."""
 
 
 def _matrix_text(m: NDArray[np.float64]) -> str:
@@ -107,6 +116,8 @@ class ReplayWriter:
         )
         self._index: dict[int, int] = {}  # simulator frame id -> log frame number
         self.frames_written = 0
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="replay-writer")
+        self._pending: list[Future[None]] = []
 
     def add_frame(self, frame: RGBDFrame, estimate: SlamEstimate, true_pose: NDArray[np.float64] | None = None) -> int:
         """Write one frame with the pose SLAM attached to it (and its true pose when given).
@@ -122,9 +133,13 @@ class ReplayWriter:
         n = self.frames_written
         stem = self.root / "frames" / f"frame-{n:06d}"
         # zlib level 1: a fifth of the default level's time (36 against 168 ms a 640 x 480 frame here), the files
-        # a little larger; a run records every frame SLAM processes, inside the tick loop.
-        Image.fromarray(frame.color).save(f"{stem}.color.png", compress_level=PNG_LEVEL)
-        Image.fromarray(depth_to_png_mm(frame.depth)).save(f"{stem}.depth.png", compress_level=PNG_LEVEL)
+        # a little larger. A run records every frame SLAM processes: the encoding runs on a thread of its own
+        # (Pillow releases the GIL while it compresses), off the tick loop.
+        color, depth = Image.fromarray(frame.color.copy()), Image.fromarray(depth_to_png_mm(frame.depth))
+        self._pending = [f for f in self._pending if not f.done() or f.exception() is not None]
+        if len(self._pending) >= MAX_PENDING:  # a disk slower than the frames: wait rather than fill the memory
+            self._pending[0].exception()
+        self._pending.append(self._pool.submit(_save_pngs, stem, color, depth))
         Path(f"{stem}.pose.txt").write_text(_matrix_text(estimate.T_map_camera), encoding="utf-8")
         self._stamps.write(f"{frame.stamp:.6f}\n")
         self._ids.write(f"{frame.frame_id}\n")
@@ -155,10 +170,19 @@ class ReplayWriter:
             self._write_line(at, poses)
 
     def close(self) -> None:
-        """Flush and close the side files."""
+        """Finish writing the frames, then flush and close the side files.
+
+        Raises:
+            OSError: a frame's PNG could not be written (the disk is full, the folder went away).
+        """
+        self._pool.shutdown(wait=True)
+        failed = [f.exception() for f in self._pending if f.exception() is not None]
+        self._pending = []
         for f in (self._graph, self._keyframes, self._stamps, self._ids, self._true):
             if f is not None:
                 f.close()
+        if failed:
+            raise OSError(f"{len(failed)} frame(s) of the log in {self.root} could not be written: {failed[0]}")
 
     def __enter__(self) -> ReplayWriter:
         return self

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 from drivers.sim.human import place_at_random
@@ -53,6 +54,7 @@ class TaskTrialSpec:
         time_limit_s: robot seconds before the trial is given up (TIMEOUT).
         delay_s: seconds from the first localisation to the human's move.
         width, height: the wrist camera's resolution.
+        record_dir: write the trial's RGB-D log here, in the replay layout ("" for none; Table II replays it).
     """
 
     scene: str
@@ -64,6 +66,7 @@ class TaskTrialSpec:
     delay_s: float = 3.0
     width: int = 320
     height: int = 240
+    record_dir: str = ""
 
     @property
     def sim_seed(self) -> int:
@@ -157,7 +160,10 @@ def run_task_trial(spec: TaskTrialSpec, run_tree: RunTree) -> TaskResult:
     human = HumanSpec(target=pick, mode="on_request", count=1, delay_s=spec.delay_s)
     scene, placed_on = place_at_random(scene, pick, trial_rng(spec.seed, scene.name, spec.index, "placement"))
     memory = MemoryConfig().with_preset(spec.preset)
-    session = SimSession.start(scene, spec.sim_seed, memory, width=spec.width, height=spec.height, human=human)
+    record = Path(spec.record_dir) if spec.record_dir else None
+    session = SimSession.start(
+        scene, spec.sim_seed, memory, width=spec.width, height=spec.height, human=human, record_dir=record
+    )
     watched = RelocatingSession(session, pick)
     watch = _StageWatch(session, pick)
     run = run_tree(
@@ -167,6 +173,7 @@ def run_task_trial(spec: TaskTrialSpec, run_tree: RunTree) -> TaskResult:
         budget_s=spec.time_limit_s,
         on_status=watch.on_status,
     )
+    session.close()
     out = TaskResult(spec.scene, spec.index, spec.seed, spec.preset, pick, bowl, placed_on, status=run.status)
     out.robot_time_s = float(run.robot_time_s)
     out.relocated = bool(session.sim.ground_truth.relocations())

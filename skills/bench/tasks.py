@@ -16,8 +16,10 @@ the JSON alone.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
+import tempfile
 import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -29,6 +31,7 @@ from memory.config import PRESETS
 from skills.bench.nav_trial import RunTree, inline_includes
 from skills.bench.processes import run_in_processes, run_on_ray
 from skills.bench.stats import Rate
+from skills.bench.task_memory import draw_table_ii, format_table_ii, table_ii
 from skills.bench.task_trial import TaskResult, TaskTrialSpec, format_task_trial, run_task_trial
 
 SCENES = ("S1", "S2", "S3", "S4")
@@ -52,6 +55,7 @@ class TaskBenchConfig:
         jobs: local processes (1: this process), or a local Ray instance's CPUs.
         ray: "" (no Ray), "local", or a Ray cluster's address.
         time_limit_s: robot seconds per trial.
+        log_root: where the `dream` trials write their RGB-D logs for Table II ("" for none).
     """
 
     scenes: tuple[str, ...] = SCENES
@@ -61,6 +65,7 @@ class TaskBenchConfig:
     jobs: int = 1
     ray: str = ""
     time_limit_s: float = 900.0
+    log_root: str = ""
 
 
 def command_line(cfg: TaskBenchConfig) -> str:
@@ -87,11 +92,18 @@ def trial_specs(cfg: TaskBenchConfig) -> list[TaskTrialSpec]:
     """
     text = inline_includes(PICK_AND_PLACE_TREE)
     return [
-        TaskTrialSpec(scene, k, cfg.seed, preset, text, cfg.time_limit_s)
+        TaskTrialSpec(scene, k, cfg.seed, preset, text, cfg.time_limit_s, record_dir=_log_dir(cfg, scene, k, preset))
         for scene in cfg.scenes
         for k in range(cfg.trials)
         for preset in cfg.presets
     ]
+
+
+def _log_dir(cfg: TaskBenchConfig, scene: str, index: int, preset: str) -> str:
+    """Where a trial writes its log: only the `dream` trials do (Table II replays them through both presets)."""
+    if not cfg.log_root or preset != "dream":
+        return ""
+    return str(Path(cfg.log_root) / f"{Path(scene).stem}-{index}")
 
 
 def run_trials(specs: Sequence[TaskTrialSpec], run_tree: RunTree, cfg: TaskBenchConfig) -> Iterator[TaskResult]:
@@ -227,6 +239,15 @@ def draw_chart(summary: dict[str, Any], path: Path) -> None:
     plt.close(fig)
 
 
+def _logs_by_scene(cfg: TaskBenchConfig) -> dict[str, list[Path]]:
+    """The `dream` trials' log folders, scene by scene."""
+    return {
+        scene: [Path(_log_dir(cfg, scene, k, "dream")) for k in range(cfg.trials)]
+        for scene in cfg.scenes
+        if "dream" in cfg.presets
+    }
+
+
 def run_bench(cfg: TaskBenchConfig, run_tree: RunTree, progress: bool = True) -> list[TaskResult]:
     """Run every trial, with a progress bar and a line per trial.
 
@@ -257,6 +278,11 @@ def add_bench_tasks_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, metavar="DIR", help="write table_i.md, table_i.json and table_i.png here")
     parser.add_argument("--json", type=Path, metavar="OUT", help="write the results as JSON")
     parser.add_argument("--time-limit", type=float, default=900.0, help="robot seconds per trial (default 900)")
+    parser.add_argument(
+        "--memory",
+        action="store_true",
+        help="also Table II: the dream trials' RGB-D logs replayed through both presets (logs in --out DIR/logs)",
+    )
 
 
 def config_from_args(args: argparse.Namespace) -> TaskBenchConfig:
@@ -281,6 +307,8 @@ def config_from_args(args: argparse.Namespace) -> TaskBenchConfig:
             raise ValueError(f"{name} is {value}; expected at least 1")
     if not args.time_limit > 0:
         raise ValueError(f"--time-limit is {args.time_limit}; expected a positive number of seconds")
+    if args.memory and "dream" not in (presets or PRESETS):
+        raise ValueError("--memory replays the dream trials' logs; expected dream among --presets")
     return TaskBenchConfig(
         scenes or SCENES, args.trials, presets or PRESETS, args.seed, args.jobs, args.ray, args.time_limit
     )
@@ -297,7 +325,12 @@ def run_bench_tasks(args: argparse.Namespace, run_tree: RunTree) -> int:
     except ValueError as exc:
         print(f"dream-bt bench tasks: {exc}", file=sys.stderr)
         return 2
-    print(f"{command_line(cfg)}  (seed {cfg.seed})", file=sys.stderr, flush=True)
+    scratch = None
+    if args.memory:
+        if args.out is None:
+            scratch = tempfile.TemporaryDirectory(prefix="dream-bt-logs-")
+        cfg = dataclasses.replace(cfg, log_root=str(Path(scratch.name) if scratch else args.out / "logs"))
+    print(f"{command_line(cfg)}{' --memory' if args.memory else ''}  (seed {cfg.seed})", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     try:
         results = run_bench(cfg, run_tree, progress=sys.stderr.isatty())
@@ -314,6 +347,12 @@ def run_bench_tasks(args: argparse.Namespace, run_tree: RunTree) -> int:
         return 1
     summary = bench_json(cfg, results)
     table = format_markdown(summary)
+    if args.memory:
+        summary["memory"] = table_ii(_logs_by_scene(cfg))
+        table += "\n\nTable II in simulation (the dream trials' logs, replayed through both presets):\n\n"
+        table += format_table_ii(summary["memory"])
+    if scratch is not None:
+        scratch.cleanup()
     print(table)
     print(f"{time.perf_counter() - t0:.0f} s wall in all", file=sys.stderr)
     text = json.dumps(summary, indent=2) + "\n"
@@ -326,6 +365,8 @@ def run_bench_tasks(args: argparse.Namespace, run_tree: RunTree) -> int:
         (args.out / "table_i.json").write_text(text)
         draw_chart(summary, args.out / "table_i.png")
         print(f"Table I in {args.out}/table_i.md, .json and .png", file=sys.stderr)
+        if args.memory and summary["memory"]:
+            draw_table_ii(summary["memory"], args.out / "table_ii.png")
     return 0
 
 

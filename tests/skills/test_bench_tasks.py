@@ -3,7 +3,7 @@ benchmark's job. Stage-conditioned denominators, the same trials for both preset
 Ray giving the results of a serial run.
 
 The short run below is the CI's: two trials per scene and preset with a short robot-time limit, so that the
-whole pipeline (trials, table, JSON, chart) runs in about a minute.
+whole pipeline (trials, Table I, JSON, chart, and Table II from the trials' logs) runs in about a minute.
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ def test_both_presets_run_the_same_trials_with_the_object_at_a_seeded_random_pla
 @pytest.mark.slow
 def test_the_short_run_writes_table_i_its_json_and_its_chart(tmp_path: Path) -> None:
     out = tmp_path / "out"
-    flags = ["--trials", "2", "--time-limit", "8", "--jobs", "2", "--out", str(out)]
+    flags = ["--trials", "2", "--time-limit", "8", "--jobs", "2", "--out", str(out), "--memory"]
     assert main(["bench", "tasks", *flags]) == 0
     summary = json.loads((out / "table_i.json").read_text())
     assert summary["command"].startswith("dream-bt bench tasks --scenes S1,S2,S3,S4 --trials 2")
@@ -85,6 +85,13 @@ def test_the_short_run_writes_table_i_its_json_and_its_chart(tmp_path: Path) -> 
     assert all(t["stage"] and t["reason"] for t in summary["trials"] if not t["success"])
     assert "| scene | preset | navigation | pickup | place | long-term |" in (out / "table_i.md").read_text()
     assert (out / "table_i.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # Table II: every scene's dream logs replayed through both presets, the same frames for each.
+    assert set(summary["memory"]) == {"S1", "S2", "S3", "S4"}
+    for row in summary["memory"].values():
+        assert row["logs"] == 2 and row["dream"]["frames"] == row["dynamem"]["frames"] > 0
+        assert row["dynamem"]["footprint_mb"] >= row["dream"]["footprint_mb"] > 0
+    assert (out / "table_ii.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in (out / "logs").iterdir()) == [f"S{s}-{k}" for s in range(1, 5) for k in (0, 1)]
 
 
 @pytest.mark.slow
