@@ -405,6 +405,12 @@ def _add_run_parser(sub: _Subparsers) -> None:
     )
     p.add_argument("--mock", type=Path, metavar="RULES", help="replace nodes by scripted leaves (no robot needed)")
     p.add_argument("--quiet", action="store_true", help="no live view")
+    p.add_argument(
+        "--view",
+        choices=("compact", "tree"),
+        default="compact",
+        help="the live view: the running branch and the leaves' feedback (default), or the whole tree",
+    )
     p.add_argument("--realtime", action="store_true", help="pace simulated time to the wall clock")
     _tree_options(p)
     p.set_defaults(func=cmd_run)

@@ -27,7 +27,7 @@ from dream_bt.builder import BuiltTree, build_tree
 from dream_bt.errors import MissingImplementationError
 from dream_bt.eventlog import EventLog
 from dream_bt.exit_status import ExitStatus
-from dream_bt.liveview import LiveView
+from dream_bt.liveview import CompactLiveView, LiveView
 from dream_bt.mocking import apply_mock_rules, load_mock_rules
 from dream_bt.nodes.base import TreeContext
 from dream_bt.registry import NodeRegistry
@@ -64,7 +64,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         rate_hz=settings.rate_hz,
         max_time_s=settings.max_time_s,
         event_log=EventLog(run_dir / "events.jsonl"),
-        live=None if args.quiet else LiveView(registry),
+        live=None if args.quiet else (LiveView(registry) if args.view == "tree" else CompactLiveView()),
         realtime=args.realtime,
         step=session.step if session is not None else None,
         on_stop=session.stop if session is not None else None,

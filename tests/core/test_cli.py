@@ -185,8 +185,9 @@ def test_run_with_scripted_skills_writes_the_run_folder(repo_root: Path, tmp_pat
     assert (run_dir / "tree.svg").read_text().lstrip().startswith(("<?xml", "<svg", "<!DOCTYPE"))
     events = (run_dir / "events.jsonl").read_text().splitlines()
     assert json.loads(events[0])["event"] == "tree"
-    # Not a terminal: the live view prints plain lines.
-    assert "IDLE -> RUNNING" in result.stdout
+    # Not a terminal: the compact live view prints a line when a leaf starts or ends, not every transition.
+    assert "pickup started (PickAndPlace/" in result.stdout and "pickup SUCCESS -- pattern RRS" in result.stdout
+    assert "IDLE -> RUNNING" not in result.stdout
     # The summary: the paper's four stages in order, each with its attempts and result.
     summary = json.loads((run_dir / "summary.json").read_text())
     stages = [(s["label"], s["attempts"], s["success"]) for s in summary["stages"]]

@@ -227,6 +227,35 @@ def test_without_a_terminal_the_live_view_prints_one_line_per_change() -> None:
     assert "t=    0.10s  T/s/nap: RUNNING -> SUCCESS" in lines
 
 
+def test_the_compact_view_shows_the_running_branch_and_the_leaves_that_ended() -> None:
+    import io
+
+    from dream_bt.liveview import CompactLiveView
+
+    FakeDrive.log = []
+    tree = tree_with('<Sequence name="s"><AlwaysSuccess name="a"/><FakeDrive name="drive"/></Sequence>')
+    screen = io.StringIO()
+    Runner(tree, max_time_s=0.3, live=CompactLiveView(stream=screen, interactive=True)).run()
+    frame = screen.getvalue().split("\x1b[H\x1b[2J")[2]
+    assert frame.splitlines()[1:3] == ["s > drive", "    driving"]  # the branch, then the leaf's feedback
+    assert "  t=    0.0s  a SUCCESS" in frame  # what ended, not every transition of the Sequence
+    assert "Sequence" not in frame and "IDLE" not in frame
+
+
+def test_without_a_terminal_the_compact_view_says_when_leaves_start_and_end_and_what_they_say() -> None:
+    import io
+
+    from dream_bt.liveview import CompactLiveView
+
+    FakeDrive.log = []
+    tree = tree_with('<Sequence name="s"><FakeDrive name="drive"/></Sequence>')
+    out = io.StringIO()
+    Runner(tree, max_time_s=12.0, live=CompactLiveView(stream=out, interactive=False, feedback_every_s=5.0)).run()
+    lines = out.getvalue().splitlines()
+    # the same feedback is said once, not at every tick; a leaf halted at the time limit ends without a line
+    assert lines == ["t=    0.0s  drive started (T/s/drive) -- driving"]
+
+
 def test_leaves_receive_their_resources_at_setup() -> None:
     seen: dict[str, object] = {}
 
