@@ -133,6 +133,24 @@ def padded(grids: GridMaps, points: np.ndarray, margin: float) -> GridMaps:
     )
 
 
+BASE_CLEAR_M = 0.1
+"""Obstacle cells this close to the base's centre are cleared from its planning grid (the footprint clearing of
+Nav2's obstacle layer, kept small so that a bumper mark at the base's edge stays)."""
+
+
+def cleared_under(grids: GridMaps, xy: tuple[float, float], radius: float = BASE_CLEAR_M) -> GridMaps:
+    """`grids` with the cells within `radius` of the base's centre `xy` free.
+
+    The base stands where it stands: an obstacle cell under its centre is the map's error (drift, a smeared
+    edge), as Nav2's obstacle layer clears the robot's footprint. S1 #0 of the task benchmark ended with every
+    retry of Navigate failing "start_in_obstacle" beside a table.
+    """
+    under = _near(grids, grids.to_cell(np.array([[xy[0], xy[1], grids.floor_height]])), radius)
+    return replace(
+        grids, obstacle=grids.obstacle & ~under, navigable=grids.navigable | under, unknown=grids.unknown & ~under
+    )
+
+
 def with_trail(
     grids: GridMaps, points: np.ndarray, radius: float, blind_radius: float = 0.0, base: Pose2D | None = None
 ) -> GridMaps:
@@ -248,6 +266,8 @@ class PlanningMap:
             unknown=grids.unknown & ~corridor,
             frontier=grids.frontier & ~corridor,
         )
+        if base is not None:
+            grids = cleared_under(grids, (base.x, base.y))
         if self.contacts:
             xyz = np.column_stack([np.asarray(self.contacts), np.full(len(self.contacts), grids.floor_height)])
             touched = _near(grids, grids.to_cell(xyz), CONTACT_RADIUS_M)

@@ -30,7 +30,7 @@ from skills.navigation.close_views import CloseViews, search_staleness
 from skills.navigation.costmap import Costmap
 from skills.navigation.docking import local_free
 from skills.navigation.frontier import FrontierGoal, known_share, unreached_frontiers
-from skills.navigation.planner import trail_corridor
+from skills.navigation.planner import cleared_under, trail_corridor
 from skills.navigation.search import ranked_by_gain
 
 CELL = 0.1
@@ -165,6 +165,12 @@ def test_a_start_inside_the_inflation_escapes_to_the_nearest_free_cell_first() -
     with pytest.raises(UnreachableError) as err:
         plan_path(costmap, (1.05, 2.05), (3.0, 0.5))
     assert err.value.reason == "start_in_obstacle"
+    # The planner clears the cells under the base's centre first: the base cannot stand in furniture, the map is
+    # wrong there; the escape then leads out of the inflation.
+    cleared = cleared_under(make_grids(obstacle), (1.05, 2.05))
+    assert not cleared.obstacle[9:12, 20].any() and cleared.obstacle[12, 20] and cleared.obstacle[8, 20]
+    path = plan_path(build_costmap(cleared, half_width=HALF_WIDTH, footprint_margin=0.05), (1.05, 2.05), (3.0, 0.5))
+    assert np.allclose(path.waypoints[-1], (3.0, 0.5))
 
 
 def docking_scene() -> tuple[Costmap, tuple[float, float], tuple[float, float]]:
