@@ -94,8 +94,9 @@ def _report(args: argparse.Namespace, result: RunResult, tree: BuiltTree, run_di
         counters = getattr(node, "stats", None)
         if isinstance(counters, dict):
             stats[node.bt.path] = counters
+    targets = {key: str(value) for key, value in tree.blackboard().items() if hasattr(value, "query")}
     try:
-        summary = summarize(run_dir, relocations, stats)
+        summary = summarize(run_dir, relocations, stats, targets)
     except (OSError, ValueError) as exc:  # no event log: the result says what happened
         print(f"warning: no summary: {type(exc).__name__}: {exc}", file=sys.stderr)
         return

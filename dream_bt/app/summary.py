@@ -96,6 +96,8 @@ class RunSummary:
     relocations: list[RelocationNote]
     replans: int
     log_dir: str
+    targets: dict[str, str] = field(default_factory=dict)
+    """What the tree holds at the end, by blackboard key ("pick_target": "orange at (5.05, 0.41, 0.94)")."""
 
     def to_dict(self) -> dict[str, Any]:
         """The summary as JSON-able values."""
@@ -103,6 +105,7 @@ class RunSummary:
             "stages": [s.to_dict() for s in self.stages],
             "relocations": [asdict(r) for r in self.relocations],
             "replans": self.replans,
+            "targets": self.targets,
             "log_dir": self.log_dir,
         }
 
@@ -167,7 +170,10 @@ def match_relocations(
 
 
 def summarize(
-    run_dir: Path, relocations: Iterable[Mapping[str, Any]] = (), leaf_stats: Mapping[str, Mapping[str, int]] = {}
+    run_dir: Path,
+    relocations: Iterable[Mapping[str, Any]] = (),
+    leaf_stats: Mapping[str, Mapping[str, int]] = {},
+    targets: Mapping[str, str] = {},
 ) -> RunSummary:
     """Read a run folder's ``events.jsonl`` into a summary.
 
@@ -175,11 +181,13 @@ def summarize(
         run_dir: the run folder.
         relocations: the backend's relocations (``time_s`` and ``description`` each).
         leaf_stats: each leaf's counters by node path (Navigate's ``replans``).
+        targets: the targets the tree holds at the end, in words, by blackboard key.
     """
     path = run_dir / "events.jsonl"
     events = [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
     replans = sum(int(stats.get("replans", 0)) for stats in leaf_stats.values())
-    return RunSummary(read_stages(events), match_relocations(events, relocations), replans, str(run_dir))
+    stages, moves = read_stages(events), match_relocations(events, relocations)
+    return RunSummary(stages, moves, replans, str(run_dir), dict(targets))
 
 
 def print_summary(summary: RunSummary, stream: TextIO) -> None:
@@ -196,4 +204,6 @@ def print_summary(summary: RunSummary, stream: TextIO) -> None:
         print(f"relocation at {r.time_s:.1f} s: {r.description}", file=stream)
         print(f"  noticed: {r.noticed or 'not noticed'}", file=stream)
         print(f"  found again: {r.found_again or 'not found again'}", file=stream)
+    for key, target in summary.targets.items():
+        print(f"{key}: {target}", file=stream)
     print(f"replans: {summary.replans}; logs in {summary.log_dir}", file=stream)

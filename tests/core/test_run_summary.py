@@ -52,3 +52,19 @@ def test_a_relocation_is_matched_to_the_stage_that_noticed_it_and_the_search_tha
     # A relocation after everything the log holds was neither noticed nor handled: the summary says so.
     late = summarize(tmp_path, [{"time_s": 80.0, "description": "orange again"}]).relocations[0]
     assert (late.noticed, late.found_again) == ("", "")
+
+
+def test_the_printed_summary_ends_with_what_the_tree_holds_and_where_the_logs_are(tmp_path: Path) -> None:
+    import io
+
+    from dream_bt.app.summary import print_summary
+
+    (tmp_path / "events.jsonl").write_text("".join(json.dumps(e) + "\n" for e in EVENTS))
+    summary = summarize(tmp_path, targets={"object_target": "tennis ball at (1.00, 2.00, 0.40)"})
+    out = io.StringIO()
+    print_summary(summary, out)
+    lines = out.getvalue().splitlines()
+    assert lines[0].split() == ["stage", "result", "attempts", "time"]
+    assert lines[1].split() == ["Navigate", "(navigate_to_object)", "success", "2", "34.0", "s"]
+    assert lines[-2:] == ["object_target: tennis ball at (1.00, 2.00, 0.40)", f"replans: 0; logs in {tmp_path}"]
+    assert summary.to_dict()["targets"] == {"object_target": "tennis ball at (1.00, 2.00, 0.40)"}
