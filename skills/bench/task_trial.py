@@ -86,6 +86,7 @@ class TaskResult:
         success: long-term success (the object in the bowl).
         stage: for a failed trial, the first failed stage ("navigation", "pickup", "place"); reason: why.
         relocated: whether the human moved the object.
+        support: what the object rests on at the end (the truth).
         robot_time_s, wall_s: the trial's robot and wall-clock time.
         stats: every skill leaf's counters, summed by node type.
     """
@@ -105,6 +106,7 @@ class TaskResult:
     stage: str = ""
     reason: str = ""
     relocated: bool = False
+    support: str = ""
     robot_time_s: float = 0.0
     wall_s: float = 0.0
     stats: dict[str, dict[str, int]] = field(default_factory=dict)
@@ -182,7 +184,8 @@ def run_task_trial(spec: TaskTrialSpec, run_tree: RunTree) -> TaskResult:
     picked = out.stats.get("Pickup", {}).get("succeeded", 0) > 0 and reached_basket(session, pick)
     out.navigation = watch.navigated
     out.pickup = out.navigation and picked
-    out.place = out.pickup and session.sim.ground_truth.object_support(pick) == bowl
+    out.support = session.sim.ground_truth.object_support(pick)
+    out.place = out.pickup and out.support == bowl
     out.success = out.place
     out.stage, out.reason = _stage_and_reason(out, run, watch)
     out.wall_s = time.perf_counter() - wall
@@ -196,7 +199,7 @@ def _stage_and_reason(out: TaskResult, run: Any, watch: _StageWatch) -> tuple[st
     if run.status != "SUCCESS":
         reason = failure_message(run)
     else:
-        reason = f"the tree succeeded but {out.object} rests on {out.bowl if out.place else 'something else'}"
+        reason = f"the tree succeeded but {out.object} rests on {out.support}, not in {out.bowl}"
     if stage == "navigation" and watch.arrivals:
         reason += f" (Navigate ended {'; '.join(watch.arrivals)} from the object)"
     return stage, reason

@@ -248,8 +248,11 @@ def _logs_by_scene(cfg: TaskBenchConfig) -> dict[str, list[Path]]:
     }
 
 
-def run_bench(cfg: TaskBenchConfig, run_tree: RunTree, progress: bool = True) -> list[TaskResult]:
-    """Run every trial, with a progress bar and a line per trial.
+def run_bench(
+    cfg: TaskBenchConfig, run_tree: RunTree, progress: bool = True, stream_to: Path | None = None
+) -> list[TaskResult]:
+    """Run every trial, with a progress bar and a line per trial; each result is also appended to `stream_to`
+    as one JSON line as it comes (a long run stopped half-way keeps the trials it finished).
 
     Raises:
         SceneError, ValueError, OSError: a scene or the tree cannot be loaded.
@@ -261,6 +264,9 @@ def run_bench(cfg: TaskBenchConfig, run_tree: RunTree, progress: bool = True) ->
     with tqdm(total=len(specs), desc="trials", unit="trial", disable=not progress, file=sys.stderr) as bar:
         for r in run_trials(specs, run_tree, cfg):
             results.append(r)
+            if stream_to is not None:
+                with stream_to.open("a", encoding="utf-8") as out:
+                    out.write(json.dumps(r.to_json()) + "\n")
             bar.update(1)
             bar.write(f"[{len(results)}/{len(specs)}] {format_task_trial(r)}", file=sys.stderr)
     return results
@@ -333,7 +339,12 @@ def run_bench_tasks(args: argparse.Namespace, run_tree: RunTree) -> int:
     print(f"{command_line(cfg)}{' --memory' if args.memory else ''}  (seed {cfg.seed})", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     try:
-        results = run_bench(cfg, run_tree, progress=sys.stderr.isatty())
+        stream_to = None
+        if args.out is not None:
+            args.out.mkdir(parents=True, exist_ok=True)
+            stream_to = args.out / "trials.jsonl"
+            stream_to.write_text("", encoding="utf-8")
+        results = run_bench(cfg, run_tree, progress=sys.stderr.isatty(), stream_to=stream_to)
     except MissingImplementationError as exc:
         print(f"dream-bt bench tasks: the tree cannot run here: {exc}", file=sys.stderr)
         return 1

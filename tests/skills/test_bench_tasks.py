@@ -82,6 +82,10 @@ def test_the_short_run_writes_table_i_its_json_and_its_chart(tmp_path: Path) -> 
             assert row["pickup"]["attempts"] == row["navigation"]["success"]
             assert row["place"]["attempts"] == row["pickup"]["success"]
     assert len(summary["trials"]) == 16
+    streamed = [json.loads(line) for line in (out / "trials.jsonl").read_text().splitlines()]
+    assert [(t["scene"], t["index"], t["preset"]) for t in streamed] == [
+        (t["scene"], t["index"], t["preset"]) for t in summary["trials"]
+    ]
     assert all(t["stage"] and t["reason"] for t in summary["trials"] if not t["success"])
     assert "| scene | preset | navigation | pickup | place | long-term |" in (out / "table_i.md").read_text()
     assert (out / "table_i.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
