@@ -152,6 +152,12 @@ def reached_basket(session: SimSession, name: str) -> bool:
     return f"release: {name} -> {BASKET}" in released or session.sim.ground_truth.object_support(name) == BASKET
 
 
+def picked_into_basket(stats: dict[str, dict[str, int]], session: SimSession, name: str) -> bool:
+    """A Pickup leaf succeeded and the object reached the basket: an object put there by a failed leaf's clean-up
+    was not picked."""
+    return stats.get("Pickup", {}).get("succeeded", 0) > 0 and reached_basket(session, name)
+
+
 def failure_message(run: TreeRun) -> str:
     """The tree's end as a reason: its status, the node that failed and its message."""
     result = run.result
@@ -200,8 +206,7 @@ def run_scene_trial(spec: SceneTrialSpec, run_tree: RunTree) -> ManipResult:
         out.stats = skill_stats(run.leaf)
     out.support = session.sim.ground_truth.object_support(pick)
     out.pickup_attempted = attempts(out.stats, "Pickup") > 0
-    # A Pickup leaf must have succeeded: an object put into the basket by a failed leaf's clean-up was not picked.
-    out.pickup_success = out.stats.get("Pickup", {}).get("succeeded", 0) > 0 and reached_basket(session, pick)
+    out.pickup_success = picked_into_basket(out.stats, session, pick)
     out.place_attempted = attempts(out.stats, "Place") > 0
     out.place_success = out.place_attempted and out.support == place
     out.success = out.place_success
@@ -246,6 +251,7 @@ __all__ = [
     "failure_message",
     "format_trial",
     "object_events",
+    "picked_into_basket",
     "reached_basket",
     "run_scene_trial",
     "scene_stage",

@@ -258,6 +258,39 @@ def target_in_view(session: SimSession, name: str) -> tuple[bool, int]:
     return count >= MIN_VISIBLE_PIXELS and not border, count
 
 
+@dataclass(frozen=True)
+class Arrival:
+    """Where the base is against the paper's navigation criterion (ground truth: for scoring only).
+
+    Attributes:
+        distance_m: the base's true distance to the target on the floor plan.
+        visible: the target fully visible in the camera's newest frame (`target_in_view`).
+        stopped: the base slower than `STOPPED_SPEED`.
+    """
+
+    distance_m: float
+    visible: bool
+    stopped: bool
+
+    @property
+    def met(self) -> bool:
+        """Stopped within `SUCCESS_DISTANCE_M` with the target in full view."""
+        return self.stopped and self.distance_m < SUCCESS_DISTANCE_M and self.visible
+
+
+def arrival(session: SimSession, name: str) -> Arrival:
+    """The base against the paper's criterion now, for object `name`."""
+    sim = session.sim
+    pose = sim.ground_truth.base_pose()
+    txy = sim.ground_truth.object_pose(name)[:2, 3]
+    v = sim.robot.base.velocity()
+    return Arrival(
+        float(math.hypot(pose.x - txy[0], pose.y - txy[1])),
+        target_in_view(session, name)[0],
+        max(abs(v.vx), abs(v.vy), abs(v.wz)) < STOPPED_SPEED,
+    )
+
+
 def shortest_path_m(plan: FloorPlan, xy: tuple[float, float]) -> float:
     """The shortest path on the true map from the start to the nearest free cell within the docking radius of `xy`."""
     near = np.hypot(plan.gx - xy[0], plan.gy - xy[1]) <= DOCKING_RADIUS_M
@@ -309,14 +342,10 @@ def run_trial(spec: TrialSpec, run_tree: RunTree) -> TrialResult:
     out.path_m = watched.path_m
     out.localized_at = watched.localized_at
     out.relocated = bool(sim.ground_truth.relocations())
-    truth = sim.ground_truth
-    pose = truth.base_pose()
-    txy = truth.object_pose(target)[:2, 3]
-    out.distance_m = float(math.hypot(pose.x - txy[0], pose.y - txy[1]))
-    out.visible = target_in_view(session, target)[0]
-    v = sim.robot.base.velocity()
-    out.stopped = max(abs(v.vx), abs(v.vy), abs(v.wz)) < STOPPED_SPEED
-    out.success = out.status == "SUCCESS" and out.stopped and out.distance_m < SUCCESS_DISTANCE_M and out.visible
+    txy = sim.ground_truth.object_pose(target)[:2, 3]
+    end = arrival(session, target)
+    out.distance_m, out.visible, out.stopped = end.distance_m, end.visible, end.stopped
+    out.success = out.status == "SUCCESS" and end.met
     out.stage, out.reason = _stage_and_reason(out, run)
     if run.leaf is not None:
         out.stats = skill_stats(run.leaf)
@@ -328,10 +357,12 @@ def run_trial(spec: TrialSpec, run_tree: RunTree) -> TrialResult:
 
 
 __all__ = [
+    "Arrival",
     "RelocatingSession",
     "RunTree",
     "TrialResult",
     "TrialSpec",
+    "arrival",
     "choose_target",
     "inline_includes",
     "run_trial",

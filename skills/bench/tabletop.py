@@ -28,7 +28,7 @@ from skills.bench.manip_trial import (
     attempts,
     failure_message,
     object_events,
-    reached_basket,
+    picked_into_basket,
     trial_rng,
 )
 from skills.bench.nav_trial import RunTree, skill_stats
@@ -237,7 +237,7 @@ def run_tabletop_trial(spec: TabletopTrialSpec, run_tree: RunTree) -> ManipResul
     out.pickup_attempted = attempts(out.stats, "Pickup") > 0
     # The Pickup leaf must have said so too: an object that went into the basket through a failure's clean-up
     # (the leaf puts back what it holds) was not picked by the grasp being measured.
-    out.pickup_success = out.stats.get("Pickup", {}).get("succeeded", 0) > 0 and reached_basket(session, name)
+    out.pickup_success = picked_into_basket(out.stats, session, name)
     out.success = out.pickup_success
     out.events = object_events(session, name)
     if not out.success:

@@ -23,7 +23,6 @@ The skills never see any of this; the engine's tree runner is handed in (`skills
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -32,13 +31,16 @@ from typing import Any
 from drivers.sim.human import place_at_random
 from drivers.sim.scene import HumanSpec, load_scene
 from memory.config import MemoryConfig
-from skills.bench.manip_trial import choose_pick_and_place, failure_message, reached_basket, trial_rng
-from skills.bench.nav_trial import SUCCESS_DISTANCE_M, RelocatingSession, RunTree, skill_stats, target_in_view
+from skills.bench.manip_trial import (
+    choose_pick_and_place,
+    failure_message,
+    picked_into_basket,
+    reached_basket,
+    trial_rng,
+)
+from skills.bench.nav_trial import RelocatingSession, RunTree, arrival, skill_stats
 from skills.bench.processes import trial_sim_seed
 from skills.session import SimSession
-
-STOPPED_SPEED = 0.02
-"""The base counts as stopped below this speed (m/s, rad/s)."""
 
 
 @dataclass(frozen=True)
@@ -133,17 +135,11 @@ class _StageWatch:
     def on_status(self, node: Any, old: Any, new: Any) -> None:
         if self.navigated or type(node).__name__ != "Navigate" or getattr(new, "name", str(new)) != "SUCCESS":
             return
-        sim = self.session.sim
         if reached_basket(self.session, self.target):
             return  # the second navigation, to the bowl
-        pose = sim.ground_truth.base_pose()
-        txy = sim.ground_truth.object_pose(self.target)[:2, 3]
-        distance = math.hypot(pose.x - txy[0], pose.y - txy[1])
-        visible = target_in_view(self.session, self.target)[0]
-        v = sim.robot.base.velocity()
-        stopped = max(abs(v.vx), abs(v.vy), abs(v.wz)) < STOPPED_SPEED
-        self.navigated = stopped and distance < SUCCESS_DISTANCE_M and visible
-        self.arrivals.append(f"{distance:.2f} m, {'visible' if visible else 'not fully visible'}")
+        end = arrival(self.session, self.target)
+        self.navigated = end.met
+        self.arrivals.append(f"{end.distance_m:.2f} m, {'visible' if end.visible else 'not fully visible'}")
 
 
 def run_task_trial(spec: TaskTrialSpec, run_tree: RunTree) -> TaskResult:
@@ -181,9 +177,8 @@ def run_task_trial(spec: TaskTrialSpec, run_tree: RunTree) -> TaskResult:
     out.relocated = bool(session.sim.ground_truth.relocations())
     if run.leaf is not None:
         out.stats = skill_stats(run.leaf)
-    picked = out.stats.get("Pickup", {}).get("succeeded", 0) > 0 and reached_basket(session, pick)
     out.navigation = watch.navigated
-    out.pickup = out.navigation and picked
+    out.pickup = out.navigation and picked_into_basket(out.stats, session, pick)
     out.support = session.sim.ground_truth.object_support(pick)
     out.place = out.pickup and out.support == bowl
     out.success = out.place
