@@ -21,7 +21,7 @@ from dream_bt.app.common import CommandError, load_tree, registry_for
 from dream_bt.app.config import DreamConfig, load_config
 from dream_bt.app.instruction import InstructionError, Task, parse_instruction
 from dream_bt.app.paths import trees_dir
-from dream_bt.app.summary import print_summary, summarize
+from dream_bt.app.summary import RunSummary, print_summary, summarize
 from dream_bt.blackboard import ScopeEnvironment
 from dream_bt.builder import BuiltTree, build_tree
 from dream_bt.errors import MissingImplementationError
@@ -78,28 +78,38 @@ def cmd_run(args: argparse.Namespace) -> int:
     finally:
         if session is not None:
             _close(session)
+    summary = _summarize(tree, run_dir, session)
     if session is not None:
-        _save_map(session, run_dir, tree, task)
+        _save_map(session, run_dir, tree, task, summary)
     print_result(result)
-    _report(args, result, tree, run_dir, session)
+    if summary is not None:
+        _report(args, result, run_dir, summary)
     tree.dispose()
     return result.exit_code
 
 
-def _report(args: argparse.Namespace, result: RunResult, tree: BuiltTree, run_dir: Path, session: Any) -> None:
-    """The stage summary: printed, kept as ``summary.json`` in the run folder, and written to ``--json``."""
+def _summarize(tree: BuiltTree, run_dir: Path, session: Any) -> RunSummary | None:
+    """The run's summary from its event log, the leaves' counters and what the tree holds; None without a log."""
     relocations = session.relocations() if session is not None else []
     stats: dict[str, dict[str, int]] = {}
     for node in tree.nodes:  # the leaves' counters (Navigate's replans), by node path
         counters = getattr(node, "stats", None)
         if isinstance(counters, dict):
             stats[node.bt.path] = counters
-    targets = {key: str(value) for key, value in tree.blackboard().items() if hasattr(value, "query")}
     try:
-        summary = summarize(run_dir, relocations, stats, targets)
+        return summarize(run_dir, relocations, stats, {key: str(t) for key, t in _targets(tree).items()})
     except (OSError, ValueError) as exc:  # no event log: the result says what happened
         print(f"warning: no summary: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return
+        return None
+
+
+def _targets(tree: BuiltTree) -> dict[str, Any]:
+    """The targets the tree's blackboard holds at the end, by key."""
+    return {key: value for key, value in tree.blackboard().items() if hasattr(value, "query")}
+
+
+def _report(args: argparse.Namespace, result: RunResult, run_dir: Path, summary: RunSummary) -> None:
+    """The stage summary: printed, kept as ``summary.json`` in the run folder, and written to ``--json``."""
     if not args.quiet or args.json is None:
         print_summary(summary, sys.stderr)
     record = {"result": result.to_dict(), **summary.to_dict()}
@@ -286,20 +296,12 @@ def _setup_failed(session: Any, tree: BuiltTree, run_dir: Path, exc: BaseExcepti
     return result
 
 
-def _save_map(session: Any, run_dir: Path, tree: BuiltTree, task: Task) -> None:
+def _save_map(session: Any, run_dir: Path, tree: BuiltTree, task: Task, summary: RunSummary | None) -> None:
     """``maps.png``: the memory's maps with the path, the docking points (where a Navigate leaf arrived) and the
     targets the tree holds at the end."""
     try:
-        arrivals = [
-            float(e["t"])
-            for e in (json.loads(line) for line in (run_dir / "events.jsonl").read_text().splitlines() if line)
-            if e.get("event") == "status" and e.get("id") == "Navigate" and e.get("to") == "SUCCESS"
-        ]
-        targets = [
-            (f"{key}: {value.query}", value.xy)
-            for key, value in tree.blackboard().items()
-            if hasattr(value, "xy") and hasattr(value, "query")
-        ]
+        targets = [(f"{key}: {t.query}", t.xy) for key, t in _targets(tree).items() if hasattr(t, "xy")]
+        arrivals = summary.arrivals if summary is not None else []
         session.save_map(run_dir / "maps.png", arrivals, targets, task.pick)
     except Exception as exc:  # the result is already written; a missing picture is only a warning
         print(f"warning: no maps in the run folder: {type(exc).__name__}: {exc}", file=sys.stderr)

@@ -98,6 +98,8 @@ class RunSummary:
     log_dir: str
     targets: dict[str, str] = field(default_factory=dict)
     """What the tree holds at the end, by blackboard key ("pick_target": "orange at (5.05, 0.41, 0.94)")."""
+    arrivals: list[float] = field(default_factory=list)
+    """The robot times at which a Navigate leaf succeeded (where the base docked)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The summary as JSON-able values."""
@@ -187,7 +189,13 @@ def summarize(
     events = [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
     replans = sum(int(stats.get("replans", 0)) for stats in leaf_stats.values())
     stages, moves = read_stages(events), match_relocations(events, relocations)
-    return RunSummary(stages, moves, replans, str(run_dir), dict(targets))
+    arrivals = [
+        float(e.get("t", 0.0))
+        for e in events
+        if e.get("event") == "status" and _leaf_type(e) == "Navigate" and e.get("to") == "SUCCESS"
+        and e.get("from") != "SUCCESS"
+    ]  # fmt: skip
+    return RunSummary(stages, moves, replans, str(run_dir), dict(targets), arrivals)
 
 
 def print_summary(summary: RunSummary, stream: TextIO) -> None:
