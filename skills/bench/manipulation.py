@@ -32,6 +32,7 @@ from urllib.parse import urlsplit
 
 from dream_bt.errors import MissingImplementationError
 from skills.bench import arm_timing
+from skills.bench.arguments import scenes_argument
 from skills.bench.manip_trial import HARM_KINDS, ManipResult, SceneTrialSpec, format_trial, run_scene_trial
 from skills.bench.nav_trial import RunTree, inline_includes
 from skills.bench.processes import run_in_processes
@@ -281,13 +282,7 @@ def config_from_args(args: argparse.Namespace) -> ManipBenchConfig:
     Raises:
         ValueError: an unknown scene, an out-of-range number, or a grasp server that is not an http(s) URL.
     """
-    from drivers.sim.scene import list_scenes
-
-    scenes = tuple(s.strip() for s in str(args.scenes).split(",") if s.strip())
-    known = set(list_scenes())
-    for s in scenes:
-        if s not in known and not Path(s).is_file():
-            raise ValueError(f"--scenes: unknown scene {s!r}; expected built-in scenes {', '.join(sorted(known))}")
+    scenes = scenes_argument(args.scenes)
     for name, value, low in (("--trials", args.trials, 0), ("--jobs", args.jobs, 1)):
         if value < low:
             raise ValueError(f"{name} is {value}; expected at least {low}")

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from dream_bt.errors import MissingImplementationError
+from skills.bench.arguments import scenes_argument
 from skills.bench.astar_timing import AstarTiming, time_astar
 from skills.bench.nav_trial import RunTree, TrialResult, TrialSpec, inline_includes, run_trial
 from skills.bench.processes import run_in_processes
@@ -240,13 +241,7 @@ def config_from_args(args: argparse.Namespace) -> NavBenchConfig:
     Raises:
         ValueError: an unknown scene or an out-of-range number.
     """
-    from drivers.sim.scene import list_scenes
-
-    scenes = tuple(s.strip() for s in str(args.scenes).split(",") if s.strip())
-    known = set(list_scenes())
-    for s in scenes:
-        if s not in known and not Path(s).is_file():
-            raise ValueError(f"--scenes: unknown scene {s!r}; expected built-in scenes {', '.join(sorted(known))}")
+    scenes = scenes_argument(args.scenes)
     for name, value, low in (
         ("--trials", args.trials, 1),
         ("--jobs", args.jobs, 1),

@@ -28,14 +28,14 @@ from typing import Any
 
 from dream_bt.errors import MissingImplementationError
 from memory.config import PRESETS
+from skills.bench.arguments import comma_list, scenes_argument
+from skills.bench.manipulation import PICK_AND_PLACE_TREE, SCENES
 from skills.bench.nav_trial import RunTree, inline_includes
 from skills.bench.processes import run_in_processes, run_on_ray
 from skills.bench.stats import Rate
 from skills.bench.task_memory import draw_table_ii, format_table_ii, table_ii
 from skills.bench.task_trial import TaskResult, TaskTrialSpec, format_task_trial, run_task_trial
 
-SCENES = ("S1", "S2", "S3", "S4")
-PICK_AND_PLACE_TREE = Path(__file__).resolve().parents[2] / "trees" / "pick_and_place.xml"
 METRICS = ("navigation", "pickup", "place", "long_term")
 LONG_TERM_GOAL = 0.85
 """Issue 12: the dream preset's long-term success in every scene."""
@@ -297,14 +297,8 @@ def config_from_args(args: argparse.Namespace) -> TaskBenchConfig:
     Raises:
         ValueError: an unknown scene or preset, or an out-of-range number.
     """
-    from drivers.sim.scene import list_scenes
-
-    scenes = tuple(s.strip() for s in str(args.scenes).split(",") if s.strip())
-    known = set(list_scenes())
-    for s in scenes:
-        if s not in known and not Path(s).is_file():
-            raise ValueError(f"--scenes: unknown scene {s!r}; expected built-in scenes {', '.join(sorted(known))}")
-    presets = tuple(p.strip() for p in str(args.presets).split(",") if p.strip())
+    scenes = scenes_argument(args.scenes)
+    presets = comma_list(args.presets)
     for p in presets:
         if p not in PRESETS:
             raise ValueError(f"--presets: unknown preset {p!r}; expected {', '.join(PRESETS)}")
