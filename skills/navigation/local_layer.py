@@ -95,8 +95,8 @@ class LocalLayer:
                 inside = (ij[:, 0] >= 0) & (ij[:, 0] < ni) & (ij[:, 1] >= 0) & (ij[:, 1] < nj)
                 if counts is None:
                     target[ij[inside, 0], ij[inside, 1]] = True
-                else:
-                    np.add.at(target, (ij[inside, 0], ij[inside, 1]), counts[inside])
+                else:  # a frame's cells are unique (`unique_cells_counted`), so += adds each count once
+                    target[ij[inside, 0], ij[inside, 1]] += counts[inside]
         free = (floor >= self.config.min_floor_points) & ~hit
         obstacle = (np.asarray(grids.obstacle, bool) & ~free) | hit
         seen = free | hit
@@ -122,15 +122,31 @@ class LocalLayer:
         # the cell size, so a grid's cell is this less its origin's cell).
         cells = np.floor(pts @ np.asarray(grids.axes, np.float64).T / grids.cell_size).astype(np.int64)
         above = height > cfg.ground_threshold
-        hits = np.unique(cells[above], axis=0) if above.any() else np.zeros((0, 2), np.int64)
+        hits = unique_cells(cells[above])
         low = ~above & (height > -cfg.ground_threshold)
-        if low.any():
-            floor, counts = np.unique(cells[low], axis=0, return_counts=True)
-        else:
-            floor, counts = np.zeros((0, 2), np.int64), np.zeros(0, np.int64)
+        floor, counts = unique_cells_counted(cells[low])
         ev = _FrameEvidence(pose, hits, floor, counts)
         self._frames[obs.obs_id] = ev
         return ev
 
 
-__all__ = ["LocalLayer", "LocalLayerConfig"]
+def unique_cells_counted(cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct rows of (n, 2) integer `cells` in lexicographic order, and how often each occurs: what
+    ``np.unique(cells, axis=0, return_counts=True)`` gives, through one integer key per row (numpy's row-wise
+    unique sorts a structured view, several times slower, and this runs for every recent frame)."""
+    cells = np.asarray(cells, np.int64).reshape(-1, 2)
+    if not len(cells):
+        return np.zeros((0, 2), np.int64), np.zeros(0, np.int64)
+    lo = cells.min(axis=0)
+    width = int(cells[:, 1].max() - lo[1]) + 1
+    keys, counts = np.unique((cells[:, 0] - lo[0]) * width + (cells[:, 1] - lo[1]), return_counts=True)
+    rows = np.column_stack([keys // width + lo[0], keys % width + lo[1]])
+    return rows, counts
+
+
+def unique_cells(cells: np.ndarray) -> np.ndarray:
+    """The distinct rows of (n, 2) integer `cells` in lexicographic order (``np.unique(cells, axis=0)``)."""
+    return unique_cells_counted(cells)[0]
+
+
+__all__ = ["LocalLayer", "LocalLayerConfig", "unique_cells", "unique_cells_counted"]

@@ -33,7 +33,7 @@ from memory.maps2d import GridMaps
 from skills.config import NavigationConfig
 from skills.navigation.costmap import Costmap, build_costmap
 from skills.navigation.footprint import Footprint, HeadingProfile, heading_profile
-from skills.navigation.local_layer import LocalLayer, LocalLayerConfig
+from skills.navigation.local_layer import LocalLayer, LocalLayerConfig, unique_cells
 
 PLAN_CELL_SIZE = 0.05
 """Metres per planning cell: the voxel size, so that 0.62 m passages keep free cells for the base's centre."""
@@ -53,15 +53,11 @@ CONTACT_RADIUS_M = 0.1
 def trail_points_of(camera_poses: Any) -> np.ndarray:
     """(n, 2) where the base stood when the camera had each of these (4, 4) poses: `CAMERA_AHEAD_M` behind the
     camera along its optical axis on the floor plan (a camera looking straight down is left out)."""
-    points = []
-    for camera in camera_poses:
-        pose = np.asarray(camera, np.float64)
-        forward = pose[:2, 2]  # the optical axis on the floor plan
-        norm = float(np.hypot(*forward))
-        if norm < 1e-6:
-            continue
-        points.append(tuple(pose[:2, 3] - CAMERA_AHEAD_M * forward / norm))
-    return np.asarray(points, np.float64).reshape(-1, 2)
+    poses = np.asarray(list(camera_poses), np.float64).reshape(-1, 4, 4)
+    forward = poses[:, :2, 2]  # the optical axis on the floor plan
+    norm = np.hypot(forward[:, 0], forward[:, 1])
+    keep = norm >= 1e-6
+    return (poses[keep, :2, 3] - CAMERA_AHEAD_M * forward[keep] / norm[keep, None]).reshape(-1, 2)
 
 
 def trail_points(memory: Any, base: Pose2D | None) -> np.ndarray:
@@ -91,17 +87,24 @@ def trail_corridor(grids: GridMaps, points: np.ndarray, max_gap: float = MAX_TRA
 
 
 def _near(grids: GridMaps, centres: np.ndarray, radius: float) -> np.ndarray:
-    """(ni, nj) bool: cells whose centre lies within `radius` of one of the (n, 2) cells `centres`."""
-    k = math.floor(radius / grids.cell_size)
-    di, dj = np.mgrid[-k : k + 1, -k : k + 1]
-    keep = np.hypot(di, dj) * grids.cell_size <= radius
-    stencil = np.stack([di[keep], dj[keep]], axis=1)
-    cells = (centres[:, None, :] + stencil[None, :, :]).reshape(-1, 2)
+    """(ni, nj) bool: cells whose centre lies within `radius` of one of the (n, 2) cells `centres` (centres may
+    lie outside the grid; their disc still marks the cells inside it)."""
     ni, nj = grids.shape
-    cells = cells[(cells[:, 0] >= 0) & (cells[:, 0] < ni) & (cells[:, 1] >= 0) & (cells[:, 1] < nj)]
-    mask = np.zeros(grids.shape, bool)
-    mask[cells[:, 0], cells[:, 1]] = True
-    return mask
+    if radius < 0:
+        return np.zeros((ni, nj), bool)
+    k = math.floor(radius / grids.cell_size)
+    # A dilation of the centres by the disc (OpenCV: one pass over the grid, however many centres; the costmap is
+    # rebuilt at every memory change and the trail holds every stored frame). The grid is padded by the disc's
+    # radius so that centres just outside it still reach in.
+    mask = np.zeros((ni + 2 * k, nj + 2 * k), np.uint8)
+    cells = np.asarray(centres, np.int64).reshape(-1, 2) + k
+    cells = cells[(cells[:, 0] >= 0) & (cells[:, 0] < ni + 2 * k) & (cells[:, 1] >= 0) & (cells[:, 1] < nj + 2 * k)]
+    mask[cells[:, 0], cells[:, 1]] = 1
+    if k > 0:
+        di, dj = np.mgrid[-k : k + 1, -k : k + 1]
+        disc = (np.hypot(di, dj) * grids.cell_size <= radius).astype(np.uint8)
+        mask = np.asarray(cv2.dilate(mask, disc), np.uint8)
+    return mask[k : k + ni, k : k + nj].astype(bool)
 
 
 def padded(grids: GridMaps, points: np.ndarray, margin: float) -> GridMaps:
@@ -161,7 +164,7 @@ def with_trail(
 
     def cells_of(pts: np.ndarray) -> np.ndarray:
         xyz = np.column_stack([pts, np.full(len(pts), grids.floor_height)])
-        return np.unique(grids.to_cell(xyz), axis=0)
+        return unique_cells(grids.to_cell(xyz))
 
     centres = cells_of(points) if len(points) else np.zeros((0, 2), np.int64)
     opened = _near(grids, centres, radius)

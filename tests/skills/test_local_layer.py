@@ -14,7 +14,8 @@ import numpy as np
 from memory.maps2d import GridMaps
 from memory.observations import encode_depth_mm
 from memory.synthetic import Box, RoomRenderer, look_at, tour_intrinsics
-from skills.navigation.local_layer import LocalLayer, LocalLayerConfig
+from skills.navigation.local_layer import LocalLayer, LocalLayerConfig, unique_cells_counted
+from skills.navigation.planner import _near
 
 CELL = 0.05
 WALL_X = 1.5
@@ -84,3 +85,31 @@ def test_points_beyond_the_range_and_frames_older_than_the_window_do_not_count()
     out = near.apply(grids, now=12.0)
     # the wall is 1.4 m and more from the camera: out of range, so the memory's copy stands
     assert out.obstacle[26, 22:28].all() and not out.obstacle[int(WALL_X / CELL), 22:28].any()
+
+
+def test_unique_cells_are_numpys_rows_in_order_with_their_counts() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        cells = rng.integers(-40, 40, size=(int(rng.integers(1, 200)), 2))
+        rows, counts = unique_cells_counted(cells)
+        expected_rows, expected_counts = np.unique(cells, axis=0, return_counts=True)
+        assert np.array_equal(rows, expected_rows)
+        assert np.array_equal(counts, expected_counts)
+    rows, counts = unique_cells_counted(np.zeros((0, 2), np.int64))
+    assert rows.shape == (0, 2) and counts.shape == (0,)
+
+
+def test_cells_near_centres_are_those_within_the_radius_even_of_centres_off_the_grid() -> None:
+    @dataclass
+    class Grid:
+        shape: tuple[int, int]
+        cell_size: float = CELL
+
+    rng = np.random.default_rng(4)
+    grid = Grid((30, 40))
+    ii, jj = np.mgrid[0:30, 0:40]
+    for radius in (0.0, 0.05, 0.12, 0.3):
+        centres = rng.integers(-8, 48, size=(12, 2))
+        # The definition: a cell is near when its centre is within the radius of a centre cell's.
+        distance = np.min(np.hypot(ii[..., None] - centres[:, 0], jj[..., None] - centres[:, 1]), axis=-1)
+        assert np.array_equal(_near(grid, centres, radius), distance * CELL <= radius), radius  # type: ignore[arg-type]
