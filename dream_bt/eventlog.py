@@ -22,6 +22,25 @@ from dream_bt.builder import BuiltTree
 from dream_bt.nodes.base import BTNode, Status, status_name
 
 
+def tree_record(tree: BuiltTree) -> dict[str, Any]:
+    """The ``tree`` line of a log: every node's path, name, type, category, parent and line, in pre-order."""
+    nodes = []
+    for node in tree.nodes:
+        parent = node.parent.bt.path if isinstance(node.parent, BTNode) else None
+        spec = node.bt.spec
+        nodes.append(
+            {
+                "path": node.bt.path,
+                "name": node.name,
+                "id": spec.id if spec is not None else node.BT_ID,
+                "category": node.BT_CATEGORY,
+                "parent": parent,
+                "line": spec.location.line if spec is not None else None,
+            }
+        )
+    return {"event": "tree", "tree": tree.tree_id, "file": str(tree.library.path or ""), "nodes": nodes}
+
+
 class EventLog:
     """Writes a run's events to a JSON-lines file (or keeps them in memory when no path is given).
 
@@ -51,21 +70,7 @@ class EventLog:
 
     def record_tree(self, tree: BuiltTree) -> None:
         """Record the tree's structure: every node's path, name, type, category, parent and line."""
-        nodes = []
-        for node in tree.nodes:
-            parent = node.parent.bt.path if isinstance(node.parent, BTNode) else None
-            spec = node.bt.spec
-            nodes.append(
-                {
-                    "path": node.bt.path,
-                    "name": node.name,
-                    "id": spec.id if spec is not None else node.BT_ID,
-                    "category": node.BT_CATEGORY,
-                    "parent": parent,
-                    "line": spec.location.line if spec is not None else None,
-                }
-            )
-        self.write({"event": "tree", "tree": tree.tree_id, "file": str(tree.library.path or ""), "nodes": nodes})
+        self.write(tree_record(tree))
 
     def on_status(self, node: BTNode, old: Status, new: Status) -> None:
         """Record one status change of a node, stamped with the current tick and robot time."""

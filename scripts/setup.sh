@@ -13,6 +13,8 @@ extras=""
 
 # open3d needs libusb, libgomp and libGL even without a screen; graphviz's `dot` renders SVG/PNG.
 apt_packages="libusb-1.0-0 libgomp1 libgl1 graphviz"
+# The live page's browser tests (tests/skills/test_livepage_browser.py) run Debian's headless Chromium.
+[ "${1:-}" = "--dev" ] && apt_packages="$apt_packages chromium chromium-driver"
 missing=""
 for p in $apt_packages; do
     dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"

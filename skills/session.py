@@ -19,7 +19,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import torch
 
 from drivers.interfaces import Robot
@@ -32,9 +31,9 @@ from memory.localizer.minilm import MiniLMTextEncoder
 from memory.localizer.pipeline import HybridLocalizer
 from memory.localizer.sim_models import RenderedFrames, SimDetector, SimImageEncoder, SimSegmenter, SimVerifier
 from memory.spatial_memory import SpatialMemory
+from skills.backend import draw_session_maps, stop_devices
 from skills.bench.tour import instance_labels
 from skills.perception import SimPerception
-from skills.run_maps import MapMarks, save_run_maps
 
 
 def _stuff_ids(sim: Simulator) -> list[int]:
@@ -44,7 +43,7 @@ def _stuff_ids(sim: Simulator) -> list[int]:
 
 @dataclass
 class SimSession:
-    """A running simulator with its perception, memory and localizer."""
+    """A running simulator with its perception, memory and localizer (`skills.backend.Session`)."""
 
     sim: Simulator
     memory: SpatialMemory
@@ -122,20 +121,16 @@ class SimSession:
         pose = self.robot.slam.base_pose()
         self.path.append((self.sim.time, float(pose.x), float(pose.y)))
 
+    def end_tick(self) -> None:
+        """Nothing: perception ran in the tick's thread, in :meth:`step` (`skills.backend.Session`)."""
+
     def stop(self, reason: str) -> None:
         """Stop every device that can move; one that fails to stop does not keep the others moving.
 
         Raises:
             RuntimeError: naming each device that failed to stop (after all were told to).
         """
-        failures = []
-        for name in ("base", "arm", "gripper"):
-            try:
-                getattr(self.robot, name).stop()
-            except Exception as exc:
-                failures.append(f"the {name} ({type(exc).__name__}: {exc})")
-        if failures:
-            raise RuntimeError(f"could not stop {', '.join(failures)}")
+        stop_devices(self.robot)
 
     def close(self) -> None:
         """Finish the RGB-D log, if one is written (its side files flushed: it replays as far as it got)."""
@@ -160,11 +155,7 @@ class SimSession:
         Returns:
             False when the memory is still empty (nothing is written).
         """
-        track = np.array([(x, y) for _, x, y in self.path]) if self.path else np.zeros((0, 2))
-        times = np.array([t for t, _, _ in self.path])
-        docks = [tuple(track[int(np.argmin(np.abs(times - t)))]) for t in dock_times] if len(times) else []
-        marks = MapMarks(track, [(float(x), float(y)) for x, y in docks], targets, query)
-        return save_run_maps(self.memory, marks, path, self.localizer.text_encoder)
+        return draw_session_maps(self.memory, self.path, self.localizer.text_encoder, path, dock_times, targets, query)
 
     def relocations(self) -> list[dict[str, Any]]:
         """What the simulated human moved, when, from where to where (for the run's summary, never for a skill)."""

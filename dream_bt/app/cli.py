@@ -1,6 +1,7 @@
 """``dream-bt``: the command line.
 
-Commands: ``run`` (the main job, in :mod:`dream_bt.app.run`), ``validate``, ``show``, ``convert``, ``nodes``,
+Commands: ``run`` (the main job, in :mod:`dream_bt.app.run`), ``view`` (a finished run in the browser),
+``validate``, ``show``, ``convert``, ``nodes``,
 ``tick`` (test a tree without a robot), ``config``, and the commands the rooms provide: ``scene`` (the
 simulator's scenes), ``replay`` (memory log-and-replay) and ``bench``. Each command imports what it needs
 when it runs, so that ``dream-bt validate`` stays fast. The exit statuses are
@@ -21,6 +22,7 @@ from typing import Any
 
 from dream_bt import __version__
 from dream_bt.app.common import CommandError, load_tree, registry_for
+from dream_bt.app.viz import add_live_page_arguments, add_view_parser
 from dream_bt.errors import MissingImplementationError, TreeFileError, TreeRuntimeError, TreeValidationError
 from dream_bt.exit_status import ExitStatus
 from dream_bt.userfile import UserFileError
@@ -178,6 +180,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     return run(args)
 
 
+# ----------------------------------------------------------------------------------------------- view
+def cmd_view(args: argparse.Namespace) -> int:
+    """A finished run in the browser (:func:`dream_bt.app.viz.cmd_view`), imported when it runs."""
+    from dream_bt.app.viz import cmd_view as view
+
+    return view(args)
+
+
 # ----------------------------------------------------------------------------------------------- config
 def cmd_config(args: argparse.Namespace) -> int:
     """Print the configuration (the defaults, or a file's values over them)."""
@@ -215,6 +225,13 @@ _ROOM_COMMANDS = {
         "run_scene",
         "the simulator's scene tools",
         "List, draw and capture the simulator's scenes.",
+    ),
+    "sim-node": (
+        "drivers.sim.ros2_node",
+        "add_sim_node_arguments",
+        "run_sim_node",
+        "the simulator as a ROS 2 node",
+        "Publish the simulator on the robot's ROS 2 topics and obey its commands (docs/ros2.md).",
     ),
     "replay": (
         "memory.replay",
@@ -368,6 +385,19 @@ def _add_run_parser(sub: _Subparsers) -> None:
     p.add_argument("--scene", default="S1", help="the simulator's scene (default: %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="the simulator's seed")
     p.add_argument(
+        "--topics",
+        type=Path,
+        metavar="FILE",
+        help="--backend ros2: the topics file (default: drivers/ros2/topics.yaml)",
+    )
+    p.add_argument(
+        "--models",
+        choices=("sim", "real"),
+        default="sim",
+        help="--backend ros2: the perception models: the simulated ones, fed by dream-bt sim-node's perception "
+        "sidecar (default), or the real ones from the configuration's model folders (docs/ros2.md)",
+    )
+    p.add_argument(
         "--relocations",
         type=int,
         default=1,
@@ -412,8 +442,24 @@ def _add_run_parser(sub: _Subparsers) -> None:
         help="the live view: the running branch and the leaves' feedback (default), or the whole tree",
     )
     p.add_argument("--realtime", action="store_true", help="pace simulated time to the wall clock")
+    p.add_argument(
+        "--groot",
+        type=int,
+        nargs="?",
+        const=1667,  # BehaviorTree.CPP's default port (dream_bt.groot2_protocol.DEFAULT_PORT, not imported here)
+        metavar="PORT",
+        help="serve the run to Groot2 on PORT and PORT+1 (default 1667, BehaviorTree.CPP's); see docs/groot2.md",
+    )
+    p.add_argument(
+        "--groot-bind",
+        default="127.0.0.1",
+        metavar="HOST",
+        help="the address --groot binds (default: %(default)s; BehaviorTree.CPP binds every interface: 0.0.0.0)",
+    )
+    add_live_page_arguments(p)
     _tree_options(p)
     p.set_defaults(func=cmd_run)
+    add_view_parser(sub, cmd_view)
 
 
 def _add_tree_parsers(sub: _Subparsers) -> None:

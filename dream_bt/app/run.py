@@ -15,13 +15,15 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from dream_bt.app.common import CommandError, load_tree, registry_for
 from dream_bt.app.config import DreamConfig, load_config
+from dream_bt.app.groot import btlog_writer, close_groot, start_groot
 from dream_bt.app.instruction import InstructionError, Task, parse_instruction
 from dream_bt.app.paths import trees_dir
 from dream_bt.app.summary import RunSummary, print_summary, summarize
+from dream_bt.app.viz import attach_session, close_live_page, start_live_page
 from dream_bt.blackboard import ScopeEnvironment
 from dream_bt.builder import BuiltTree, build_tree
 from dream_bt.errors import MissingImplementationError
@@ -34,6 +36,10 @@ from dream_bt.registry import NodeRegistry
 from dream_bt.result import RunResult, write_result
 from dream_bt.runner import Runner, default_clock, print_result
 from dream_bt.treemodel import TreeLibrary
+from dream_bt.views import ViewGroup
+
+if TYPE_CHECKING:  # the seam's module loads the memory (torch): only a run with a robot imports it
+    from skills.backend import Session
 
 
 @dataclass(frozen=True)
@@ -52,19 +58,32 @@ def cmd_run(args: argparse.Namespace) -> int:
     library, registry = load_task_tree(args)
     tree = build_task_tree(args, library, registry)
     run_dir = prepare_run_folder(args, settings.task, library, registry)
+    groot = start_groot(args, tree)  # --groot: bound before the session starts, so a busy port is said first
+    page = start_live_page(args, run_dir, tree)  # --viz: serves, and says where, before the session starts
     environment = ScopeEnvironment(tree.scope)
     for key, value in settings.task.blackboard().items():
         environment.set(key, value)
     session = start_session(args, settings.task, settings.config, tree, run_dir)
     if isinstance(session, RunResult):  # a leaf's setup failed: the robot is stopped and result.json says why
+        close_groot(groot)
+        close_live_page(page)
         print_result(session)
         return session.exit_code
+    attach_session(page, session, settings.task.pick)
     runner = Runner(
         tree,
         rate_hz=settings.rate_hz,
         max_time_s=settings.max_time_s,
         event_log=EventLog(run_dir / "events.jsonl"),
-        live=None if args.quiet else (LiveView(registry) if args.view == "tree" else CompactLiveView()),
+        live=ViewGroup(
+            [
+                None if args.quiet else (LiveView(registry) if args.view == "tree" else CompactLiveView()),
+                page,
+                btlog_writer(run_dir),  # every run can be replayed in Groot2
+                groot,
+                _EndTick(session) if session is not None else None,  # last: the views above may read the memory
+            ]
+        ),
         realtime=args.realtime,
         step=session.step if session is not None else None,
         on_stop=session.stop if session is not None else None,
@@ -76,6 +95,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     try:
         result = runner.run()
     finally:
+        close_groot(groot)  # the runner closes its views, but not one that raised: the ports are released here
+        close_live_page(page)
         if session is not None:
             _close(session)
     summary = _summarize(tree, run_dir, session)
@@ -88,7 +109,28 @@ def cmd_run(args: argparse.Namespace) -> int:
     return result.exit_code
 
 
-def _summarize(tree: BuiltTree, run_dir: Path, session: Any) -> RunSummary | None:
+class _EndTick:
+    """A run view that tells the session each tick is over (a ROS 2 session's perception takes the memory then)."""
+
+    def __init__(self, session: Session) -> None:
+        self.session = session
+
+    def start(self, tree: BuiltTree) -> None:
+        """Nothing to do before the first tick."""
+
+    def on_status(self, node: Any, old: Any, new: Any) -> None:
+        """Status changes are not the session's."""
+
+    def update(self, tree: BuiltTree, robot_time: float, tick: int) -> None:
+        """The tick is over."""
+        self.session.end_tick()
+
+    def close(self, tree: BuiltTree, result: RunResult) -> None:
+        """The run is over: the memory is perception's until the session closes."""
+        self.session.end_tick()
+
+
+def _summarize(tree: BuiltTree, run_dir: Path, session: Session | None) -> RunSummary | None:
     """The run's summary from its event log, the leaves' counters and what the tree holds; None without a log."""
     relocations = session.relocations() if session is not None else []
     stats: dict[str, dict[str, int]] = {}
@@ -137,12 +179,6 @@ def read_settings(args: argparse.Namespace) -> RunSettings:
     max_time = args.max_time if args.max_time is not None else config.runner.max_time_s
     if rate <= 0:
         raise CommandError(f"dream-bt run: the tick rate must be positive, not {rate} Hz")
-    if args.backend == "ros2":
-        raise CommandError(
-            "dream-bt run: the ROS 2 backend is not in this version; it comes with the ROS 2 drivers "
-            "(README: Status). Use --backend sim, or --backend none to run without a robot.",
-            ExitStatus.FAILURE,
-        )
     return RunSettings(task, config, rate, max_time)
 
 
@@ -215,8 +251,11 @@ def prepare_run_folder(args: argparse.Namespace, task: Task, library: TreeLibrar
     return run_dir
 
 
-def start_session(args: argparse.Namespace, task: Task, config: DreamConfig, tree: BuiltTree, run_dir: Path) -> Any:
-    """The backend's session (the simulator for ``--backend sim``), its resources handed to the leaves.
+def start_session(
+    args: argparse.Namespace, task: Task, config: DreamConfig, tree: BuiltTree, run_dir: Path
+) -> Session | RunResult | None:
+    """The backend's session (the simulator for ``--backend sim``, the ROS 2 drivers for ``--backend ros2``), its
+    resources handed to the leaves.
 
     Returns:
         The session, or ``None`` without a robot (``--backend none``), or, when a leaf's ``setup`` raised, the
@@ -224,8 +263,12 @@ def start_session(args: argparse.Namespace, task: Task, config: DreamConfig, tre
         ``run_dir`` after the session's devices were stopped.
 
     Raises:
-        CommandError: a scene file that cannot be used (bad input).
+        CommandError: a scene file that cannot be used (bad input); ROS 2 topics that stayed silent, named
+            (a backend fault, exit status 1).
     """
+    if args.backend == "ros2":
+        session: Session = _start_ros2(args, config, tree)
+        return _set_up(session, tree, run_dir)
     if args.backend != "sim":
         return None
     # The simulator and the models load only when a run needs them.
@@ -247,6 +290,37 @@ def start_session(args: argparse.Namespace, task: Task, config: DreamConfig, tre
     except ValueError as exc:  # a malformed scene file (path:line: ...), a start pose in furniture
         tree.dispose()
         raise CommandError(str(exc)) from None
+    return _set_up(session, tree, run_dir)
+
+
+def _start_ros2(args: argparse.Namespace, config: DreamConfig, tree: BuiltTree) -> Session:
+    """The ROS 2 session (`skills.ros2_session`) on the topics file, its topics waited for.
+
+    Raises:
+        CommandError: topics that stayed silent, named (exit status 1); a topics file or a model folder that
+            cannot be used (bad input).
+    """
+    from drivers.ros2.config import Ros2ConfigError
+    from drivers.ros2.node import SilentTopics
+    from skills.ros2_session import Ros2Session
+
+    try:
+        return Ros2Session.start(
+            args.topics, config.memory.with_preset(args.preset), config.localizer, config, models=args.models
+        )
+    except SilentTopics as exc:
+        tree.dispose()
+        raise CommandError(f"dream-bt run --backend ros2: the robot is not there: {exc}", ExitStatus.FAILURE) from None
+    except Ros2ConfigError:
+        tree.dispose()
+        raise
+    except ValueError as exc:  # a real model's folder (ModelFolderError), a bad --models
+        tree.dispose()
+        raise CommandError(f"dream-bt run --backend ros2: {exc}") from None
+
+
+def _set_up(session: Session, tree: BuiltTree, run_dir: Path) -> Session | RunResult:
+    """Hand the session's resources to the leaves; a setup that raised stops the session (the run's result)."""
     started = time.monotonic()
     try:
         tree.setup(**session.resources())
@@ -255,7 +329,7 @@ def start_session(args: argparse.Namespace, task: Task, config: DreamConfig, tre
     return session
 
 
-def _close(session: Any) -> None:
+def _close(session: Session) -> None:
     """Finish the session's RGB-D log; a log that could not be written is a warning (the run's result stands)."""
     try:
         session.close()
@@ -275,7 +349,7 @@ def _camera_size(text: str) -> tuple[int, int]:
     return int(parts[0]), int(parts[1])
 
 
-def _setup_failed(session: Any, tree: BuiltTree, run_dir: Path, exc: BaseException, seconds: float) -> RunResult:
+def _setup_failed(session: Session, tree: BuiltTree, run_dir: Path, exc: BaseException, seconds: float) -> RunResult:
     """Stop the session's devices after a leaf's ``setup`` raised, and keep the reason in ``result.json``."""
     interrupted = isinstance(exc, KeyboardInterrupt)
     reason = "interrupted during setup" if interrupted else f"a leaf's setup failed: {type(exc).__name__}: {exc}"
@@ -296,7 +370,7 @@ def _setup_failed(session: Any, tree: BuiltTree, run_dir: Path, exc: BaseExcepti
     return result
 
 
-def _save_map(session: Any, run_dir: Path, tree: BuiltTree, task: Task, summary: RunSummary | None) -> None:
+def _save_map(session: Session, run_dir: Path, tree: BuiltTree, task: Task, summary: RunSummary | None) -> None:
     """``maps.png``: the memory's maps with the path, the docking points (where a Navigate leaf arrived) and the
     targets the tree holds at the end."""
     try:

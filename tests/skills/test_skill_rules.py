@@ -4,8 +4,9 @@ The skill modules (the leaves, their base, base motion, the planners, observatio
 `drivers.interfaces` devices, SLAM's estimates, the camera frames, the memory, the localizer and the configuration;
 never the simulator or its ground truth, which belong to the simulated perception models and to scoring. This is
 checked on the source: no import of the simulator or the simulated models, and no attribute that reaches into the
-simulator (``ground_truth``, ``true_*``, the devices' private ``_sim``). The simulator session, its perception and
-the benchmarks (which score with the ground truth) are not skills.
+simulator (``ground_truth``, ``true_*``, the devices' private ``_sim``). The simulator session, its perception, the
+ROS 2 session (which builds the simulated models from the sim node's perception sidecar for ``--models sim``, and
+never touches a simulator) and the benchmarks (which score with the ground truth) are not skills.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-NOT_SKILLS = {"skills/session.py", "skills/perception.py"}
+NOT_SKILLS = {"skills/session.py", "skills/perception.py", "skills/ros2_session.py"}
 FORBIDDEN_MODULES = ("drivers.sim", "memory.localizer.sim_models", "memory.synthetic", "dream_bt.testing")
 
 
