@@ -233,6 +233,13 @@ _ROOM_COMMANDS = {
         "the simulator as a ROS 2 node",
         "Publish the simulator on the robot's ROS 2 topics and obey its commands (docs/ros2.md).",
     ),
+    "serve": (
+        "dream_bt.app.serve",
+        "add_serve_arguments",
+        "cmd_serve",
+        "the executive as a ROS 2 node",
+        "Run task after task from instructions on ROS 2 topics, publishing the state (docs/ros2.md).",
+    ),
     "replay": (
         "memory.replay",
         "add_replay_arguments",
@@ -455,6 +462,12 @@ def _add_run_parser(sub: _Subparsers) -> None:
         default="127.0.0.1",
         metavar="HOST",
         help="the address --groot binds (default: %(default)s; BehaviorTree.CPP binds every interface: 0.0.0.0)",
+    )
+    p.add_argument(
+        "--bag",
+        type=Path,
+        metavar="DIR",
+        help="also write the run as a rosbag2 folder (MCAP): camera, odometry, map, path, tree state (docs/ros2.md)",
     )
     add_live_page_arguments(p)
     _tree_options(p)

@@ -17,11 +17,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from dream_bt.app.bag import attach_bag, start_bag
 from dream_bt.app.common import CommandError, load_tree, registry_for
 from dream_bt.app.config import DreamConfig, load_config
 from dream_bt.app.groot import btlog_writer, close_groot, start_groot
 from dream_bt.app.instruction import InstructionError, Task, parse_instruction
 from dream_bt.app.paths import trees_dir
+from dream_bt.app.ros2_monitor import ros2_monitor
 from dream_bt.app.summary import RunSummary, print_summary, summarize
 from dream_bt.app.viz import attach_session, close_live_page, start_live_page
 from dream_bt.blackboard import ScopeEnvironment
@@ -60,6 +62,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     run_dir = prepare_run_folder(args, settings.task, library, registry)
     groot = start_groot(args, tree)  # --groot: bound before the session starts, so a busy port is said first
     page = start_live_page(args, run_dir, tree)  # --viz: serves, and says where, before the session starts
+    bag = start_bag(args)  # --bag: its folder checked before the session starts
     environment = ScopeEnvironment(tree.scope)
     for key, value in settings.task.blackboard().items():
         environment.set(key, value)
@@ -70,6 +73,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         print_result(session)
         return session.exit_code
     attach_session(page, session, settings.task.pick)
+    attach_bag(bag, session)
     runner = Runner(
         tree,
         rate_hz=settings.rate_hz,
@@ -80,7 +84,9 @@ def cmd_run(args: argparse.Namespace) -> int:
                 None if args.quiet else (LiveView(registry) if args.view == "tree" else CompactLiveView()),
                 page,
                 btlog_writer(run_dir),  # every run can be replayed in Groot2
+                bag,  # --bag: the run as a rosbag2 folder
                 groot,
+                ros2_monitor(args, session),  # --backend ros2: the state, map and plan on topics
                 _EndTick(session) if session is not None else None,  # last: the views above may read the memory
             ]
         ),

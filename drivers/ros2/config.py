@@ -163,6 +163,21 @@ class SimPerceptionConfig:
 
 
 @dataclass(frozen=True)
+class MonitorConfig:
+    """The executive's own topics (docs/ros2.md, Monitoring and commands): what ``dream-bt run --backend ros2`` and
+    ``dream-bt serve`` publish about the running tree, and what ``dream-bt serve`` takes instructions on."""
+
+    state: Topic = Topic("/dream_bt/state", QosSpec("reliable", "volatile", 10))
+    map: Topic = Topic("/dream_bt/map", QosSpec("reliable", "transient_local", 1))
+    plan: Topic = Topic("/dream_bt/plan", QosSpec("reliable", "volatile", 1))
+    result: Topic = Topic("/dream_bt/result", QosSpec("reliable", "transient_local", 10))
+    instruction: Topic = Topic("/dream_bt/instruction", QosSpec("reliable", "volatile", 10))
+    cancel: Topic = Topic("/dream_bt/cancel", QosSpec("reliable", "volatile", 10))
+    state_hz: float = 4.0
+    map_hz: float = 1.0
+
+
+@dataclass(frozen=True)
 class XArmConfig:
     """The xArm6 and its gripper through ``xarm-python-sdk`` (`drivers.ros2.xarm_sdk`)."""
 
@@ -192,6 +207,7 @@ class Ros2Config:
     arm: ArmConfig = ArmConfig()
     gripper: GripperConfig = GripperConfig()
     sim_perception: SimPerceptionConfig = SimPerceptionConfig()
+    monitor: MonitorConfig = MonitorConfig()
     xarm: XArmConfig = XArmConfig()
 
     def with_prefix(self, prefix: str) -> Ros2Config:

@@ -101,6 +101,28 @@ sim_perception: # dream-bt sim-node's perception sidecar (docs/ros2.md), read on
     name: /dream_bt/sim/instance_labels
     qos: { reliability: reliable, durability: transient_local, depth: 1 }
 
+monitor: # the executive's own topics (docs/ros2.md: Monitoring and commands)
+  state: # std_msgs/String, JSON: the tick, robot time, each node's status, the running leaves' feedback
+    name: /dream_bt/state
+    qos: { reliability: reliable, durability: volatile, depth: 10 }
+  map: # nav_msgs/OccupancyGrid of the memory's grid: obstacle 100, free 0, unknown -1
+    name: /dream_bt/map
+    qos: { reliability: reliable, durability: transient_local, depth: 1 }
+  plan: # nav_msgs/Path: the running Navigate/Explore leaf's waypoints ahead
+    name: /dream_bt/plan
+    qos: { reliability: reliable, durability: volatile, depth: 1 }
+  result: # std_msgs/String, JSON: each task's result (dream-bt serve)
+    name: /dream_bt/result
+    qos: { reliability: reliable, durability: transient_local, depth: 10 }
+  instruction: # std_msgs/String: an instruction, as dream-bt run takes it (dream-bt serve)
+    name: /dream_bt/instruction
+    qos: { reliability: reliable, durability: volatile, depth: 10 }
+  cancel: # std_msgs/Empty: stop the running task (dream-bt serve)
+    name: /dream_bt/cancel
+    qos: { reliability: reliable, durability: volatile, depth: 10 }
+  state_hz: 4.0 # wall-clock rate of the state and plan
+  map_hz: 1.0 # wall-clock rate of the map
+
 xarm: # the xArm6 and gripper through xarm-python-sdk (drivers/ros2/xarm_sdk.py), no ROS involved
   ip: 192.168.1.185
   mode: servo # servo: set_servo_angle_j in mode 1; velocity: vc_set_joint_velocity in mode 4
