@@ -11,6 +11,7 @@ the arm obey. Without a sim node the run must name the silent topics and exit 1 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import random
@@ -44,12 +45,14 @@ def _topics_file(path: Path, startup_timeout_s: float, prefix: str = "") -> Path
     return path
 
 
-@pytest.fixture()
-def sim_node(tmp_path: Path) -> Iterator[tuple[Path, dict[str, str]]]:
+@contextlib.contextmanager
+def running_sim_node(tmp_path: Path) -> Iterator[tuple[Path, dict[str, str], int]]:
+    """`dream-bt sim-node` on S1 started facing the side table (the cup 1.5 m ahead), on a random domain with a
+    prefixed topics file: (the topics file, the environment, the domain id), stopped at the end."""
     domain = random.SystemRandom().randint(101, 200)
     env = _environment(domain)
     topics = _topics_file(tmp_path / "topics.yaml", 20.0)
-    scene = tmp_path / "S1_side_table.yaml"  # S1, started facing the side table (the cup 1.5 m ahead)
+    scene = tmp_path / "S1_side_table.yaml"
     text = (ROOT / "drivers" / "sim" / "scenes" / "S1.yaml").read_text(encoding="utf-8")
     assert "start: [4, 3.5, 90]" in text
     scene.write_text(text.replace("start: [4, 3.5, 90]", "start: [2.6, 2.0, 180]"), encoding="utf-8")
@@ -62,7 +65,7 @@ def sim_node(tmp_path: Path) -> Iterator[tuple[Path, dict[str, str]]]:
         stderr=subprocess.STDOUT,
     )
     try:
-        yield topics, env
+        yield topics, env, domain
     finally:
         process.terminate()
         try:
@@ -71,6 +74,12 @@ def sim_node(tmp_path: Path) -> Iterator[tuple[Path, dict[str, str]]]:
             process.kill()
             process.wait()
         log.close()
+
+
+@pytest.fixture()
+def sim_node(tmp_path: Path) -> Iterator[tuple[Path, dict[str, str]]]:
+    with running_sim_node(tmp_path) as (topics, env, _):
+        yield topics, env
 
 
 def test_find_succeeds_over_ros2_against_the_sim_node(sim_node: tuple[Path, dict[str, str]], tmp_path: Path) -> None:

@@ -14,7 +14,6 @@ under a random prefix. A test node sends the server instructions and listens to 
 from __future__ import annotations
 
 import json
-import random
 import signal
 import subprocess
 import sys
@@ -29,7 +28,7 @@ import pytest
 from drivers.ros2.config import load_ros2_config
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_ros2_end_to_end import DREAM_BT, ROOT, _environment, _topics_file
+from test_ros2_end_to_end import DREAM_BT, ROOT, running_sim_node
 
 
 def test_the_grid_is_row_major_with_x_fastest() -> None:
@@ -48,30 +47,8 @@ def test_the_grid_is_row_major_with_x_fastest() -> None:
 
 @pytest.fixture()
 def robot(tmp_path: Path) -> Iterator[tuple[Path, dict[str, str], int]]:
-    domain = random.SystemRandom().randint(101, 200)
-    env = _environment(domain)
-    topics = _topics_file(tmp_path / "topics.yaml", 20.0)
-    scene = tmp_path / "S1_side_table.yaml"
-    text = (ROOT / "drivers" / "sim" / "scenes" / "S1.yaml").read_text(encoding="utf-8")
-    scene.write_text(text.replace("start: [4, 3.5, 90]", "start: [2.6, 2.0, 180]"), encoding="utf-8")
-    log = (tmp_path / "sim_node.log").open("w")
-    process = subprocess.Popen(
-        [*DREAM_BT, "sim-node", "--scene", str(scene), "--topics", str(topics), "--camera", "320x240"],
-        cwd=ROOT,
-        env=env,
-        stdout=log,
-        stderr=subprocess.STDOUT,
-    )
-    try:
-        yield topics, env, domain
-    finally:
-        process.terminate()
-        try:
-            process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
-        log.close()
+    with running_sim_node(tmp_path) as started:
+        yield started
 
 
 class Listener:
